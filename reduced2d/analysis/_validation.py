@@ -1,0 +1,80 @@
+"""Up-front input checks shared by the analyses (one-line ValueErrors naming the parameter)."""
+import numpy as np
+
+
+def frames_of_points(array, name):
+    """Return ``array`` as a finite float array of shape (frames, N, 2); (N, 2) gains a frame axis."""
+    a = np.asarray(array, dtype=float)
+    if a.ndim == 2:
+        a = a[np.newaxis]
+    if a.ndim != 3 or a.shape[2] != 2 or a.shape[0] < 1 or a.shape[1] < 1:
+        raise ValueError(f"{name} must have shape (frames, N, 2) or (N, 2) with N >= 1, got {np.shape(array)}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} must be finite (no NaN or inf)")
+    return a
+
+
+def matching_vectors(array, shape, name):
+    """Return ``array`` as a finite float array of ``shape`` (frames, N, 2); (N, 2) gains a frame axis."""
+    a = np.asarray(array, dtype=float)
+    if a.ndim == 2:
+        a = a[np.newaxis]
+    if a.shape != tuple(shape):
+        raise ValueError(f"{name} must have shape {tuple(shape)} (as the positions), got {np.shape(array)}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} must be finite (no NaN or inf)")
+    return a
+
+
+def matching_angles(theta, shape, name="theta"):
+    """Return ``theta`` as a finite float array of ``shape`` (frames, N); (N,) gains a frame axis."""
+    a = np.asarray(theta, dtype=float)
+    if a.ndim == 1:
+        a = a[np.newaxis]
+    if a.shape != tuple(shape):
+        raise ValueError(f"{name} must have shape {tuple(shape)} (frames, N as the positions), got {np.shape(theta)}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} must be finite (no NaN or inf)")
+    return a
+
+
+def positive(value, name):
+    """Return ``value`` as a float, requiring a finite value > 0."""
+    v = float(value)
+    if not (np.isfinite(v) and v > 0):
+        raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
+    return v
+
+
+def positive_int(value, name, minimum=1):
+    """Return ``value`` as an int, requiring an integer >= ``minimum``."""
+    if isinstance(value, bool) or int(value) != value or value < minimum:
+        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    return int(value)
+
+
+def point(value, name):
+    """Return ``value`` as a finite float array of shape (2,)."""
+    a = np.asarray(value, dtype=float)
+    if a.shape != (2,) or not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} must be a finite (x, y) pair, got {value!r}")
+    return a
+
+
+def increasing_edges(edges, name, low, high):
+    """Return ``edges`` as a strictly increasing float array of >= 2 values in [low, high]."""
+    e = np.asarray(edges, dtype=float)
+    if e.ndim != 1 or e.size < 2 or not np.all(np.diff(e) > 0) or e[0] < low or e[-1] > high:
+        raise ValueError(f"{name} must be >= 2 strictly increasing values in [{low}, {high}], got {edges!r}")
+    return e
+
+
+class Computable:
+    """Base of the analysis objects: results are available after ``compute()``."""
+
+    _result = None
+
+    def _get(self, field):
+        if self._result is None:
+            raise RuntimeError(f"{type(self).__name__}.compute() has not been called")
+        return getattr(self._result, field)
