@@ -1,0 +1,63 @@
+"""Exact checkpoints: the whole :class:`~reduced2d.state.State`, saved atomically.
+
+Written to ``<path>.tmp``, flushed to disk and renamed into place, so a crash leaves either
+the previous checkpoint or the new one, never a torn file.
+"""
+from __future__ import annotations
+
+import json
+import os
+
+import h5py
+import numpy as np
+
+from .state import State
+from .trajectory import n_frames
+
+ARRAYS = ("pos", "vel", "theta", "omega", "noise")
+
+
+def path_for(trajectory_path):
+    """Where the checkpoint of a trajectory lives."""
+    return str(trajectory_path) + ".checkpoint"
+
+
+def save(path, state: State, frames: int, config: dict):
+    tmp = str(path) + ".tmp"
+    with h5py.File(tmp, "w") as f:
+        for name in ARRAYS:
+            f.create_dataset(name, data=getattr(state, name))
+        f.attrs["step"] = state.step
+        f.attrs["noise_step"] = state.noise_step
+        f.attrs["rng"] = state.rng_state_json()
+        f.attrs["frames"] = frames
+        f.attrs["config"] = json.dumps(config, sort_keys=True)
+    fd = os.open(tmp, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+    os.replace(tmp, path)
+
+
+def load(path):
+    """Returns ``(state, frames, config)`` from a checkpoint file."""
+    with h5py.File(path, "r") as f:
+        arrays = {name: np.array(f[name]) for name in ARRAYS}
+        state = State(step=int(f.attrs["step"]), noise_step=int(f.attrs["noise_step"]),
+                      rng=State.rng_from_json(f.attrs["rng"]), **arrays)
+        return state, int(f.attrs["frames"]), json.loads(f.attrs["config"])
+
+
+class Checkpointer:
+    """Reporter saving an exact checkpoint (after the trajectory frame of the same step)."""
+
+    def __init__(self, path, writer, config):
+        self.path, self.writer, self.config = path, writer, config
+        self.last_step = -1
+
+    def __call__(self, sim):
+        if sim.state.step == self.last_step:
+            return
+        save(self.path, sim.state, n_frames(self.writer.f), self.config)
+        self.last_step = sim.state.step

@@ -1,0 +1,113 @@
+"""``rods-collective``: 2D collective runs (run, resume, info)."""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+import numba
+
+from . import config as cfg
+from . import runner, trajectory
+from .params import ParameterError
+from .simulation import SimulationError
+
+PROG = "rods-collective"
+
+#: command-line flag -> (table, key, type, help)
+OVERRIDES = {
+    "--n": ("model", "n_rods", int, "number of rods N"),
+    "--area-fraction": ("model", "area_fraction", float, "projected area fraction (instead of --n)"),
+    "--radius": ("model", "radius", float, "container radius R (d)"),
+    "--aspect": ("model", "aspect_ratio", float, "aspect ratio A_r = l/d"),
+    "--F": ("model", "drive_mean", float, "mean axial drive F (m g)"),
+    "--V": ("model", "drive_variance", float, "variance V of the drive ((m g)^2)"),
+    "--noise-time": ("model", "noise_time", float, "noise correlation time (t0)"),
+    "--friction": ("model", "friction", float, "substrate friction gamma (m/t0)"),
+    "--t-end": ("run", "t_end", float, "simulated time at the end (t0)"),
+    "--dt": ("run", "dt", float, "time step (t0)"),
+    "--output-interval": ("run", "output_interval", float, "time between frames (t0)"),
+    "--checkpoint-interval": ("run", "checkpoint_interval", float, "time between checkpoints (t0)"),
+    "--seed": ("run", "seed", int, "random seed"),
+}
+
+
+def _parser():
+    p = argparse.ArgumentParser(prog=PROG, description="2D self-propelled polar rods in a circular container "
+                                "(units: d, m, t0 = sqrt(d/g)).")
+    sub = p.add_subparsers(dest="command", required=True)
+    run = sub.add_parser("run", help="a new run from random initial positions")
+    run.add_argument("--config", help="TOML file with [model] and [run] tables")
+    for flag, (_, key, typ, help_) in OVERRIDES.items():
+        run.add_argument(flag, dest=key, type=typ, default=None, help=help_)
+    run.add_argument("--out", default="collective.h5", help="trajectory file (H5MD); default %(default)s")
+    run.add_argument("--overwrite", action="store_true", help="replace an existing output")
+    resume = sub.add_parser("resume", help="continue a stopped run from its last checkpoint")
+    resume.add_argument("file")
+    resume.add_argument("--t-end", type=float, default=None, help="run on to this time (t0)")
+    for sp in (run, resume):
+        sp.add_argument("--threads", type=int, default=None, help="numba threads (default: all cores)")
+        sp.add_argument("--json", action="store_true", help="print the summary as JSON")
+        sp.add_argument("--no-progress", action="store_true", help="no progress bar")
+    info = sub.add_parser("info", help="what a trajectory file holds")
+    info.add_argument("file")
+    info.add_argument("--json", action="store_true", help="print as JSON")
+    return p
+
+
+def _info(path):
+    with trajectory.open_ours(path) as f:
+        steps = f["particles/rods/position/step"][()]
+        times = f["particles/rods/position/time"][()]
+        conf = json.loads(f["parameters"].attrs["config"])
+        return {"file": path, "n_rods": conf["model"]["n_rods"], "frames": int(steps.shape[0]),
+                "first_time": float(times[0]) if times.size else None,
+                "last_time": float(times[-1]) if times.size else None,
+                "seed": int(f["parameters"].attrs["seed"]),
+                "versions": json.loads(f["parameters"].attrs["versions"]),
+                "parameters": conf}
+
+
+def _print(result, as_json):
+    if as_json:
+        print(json.dumps(result, indent=2))
+    else:
+        for key, value in result.items():
+            if not isinstance(value, dict):
+                print(f"{key:>20}: {value}")
+
+
+def _set_threads(n):
+    if n is None:
+        return
+    if not 1 <= n <= numba.config.NUMBA_NUM_THREADS:
+        raise ParameterError(f"--threads must be in [1, {numba.config.NUMBA_NUM_THREADS}] (got {n})")
+    numba.set_num_threads(n)
+
+
+def main(argv=None):
+    args = _parser().parse_args(argv)
+    try:
+        if args.command == "run":
+            _set_threads(args.threads)
+            data = cfg.load_toml(args.config) if args.config else None
+            overrides = {f"{t}__{k}": getattr(args, k) for t, k, _, _ in OVERRIDES.values()}
+            model, run, conf = cfg.build(data, **overrides)
+            result = runner.start(model, run, conf, args.out, args.overwrite, not args.no_progress)
+        elif args.command == "resume":
+            _set_threads(args.threads)
+            result = runner.resume(args.file, args.t_end, not args.no_progress)
+        else:
+            result = _info(args.file)
+    except runner.Interrupted as err:
+        print(f"{PROG}: {err}", file=sys.stderr)
+        return 130
+    except (ParameterError, FileExistsError, trajectory.NotOurFileError, SimulationError) as err:
+        print(f"{PROG}: error: {err}", file=sys.stderr)
+        return 2
+    _print(result, args.json)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

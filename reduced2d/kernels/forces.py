@@ -1,0 +1,100 @@
+"""Force laws of the 2D model as small scalar functions, apart from the loops that use them.
+
+Dimensionless units: length d, mass m, time t0 = sqrt(d/g), force m g.
+"""
+import math
+
+from ._jit import jit_inline
+from .geometry import closest_points
+
+
+@jit_inline
+def hertz_normal_force(overlap, overlap_rate, stiffness, damping):
+    """Hertzian spring-dashpot normal force ``k d^(3/2) + g_n d^(1/2) d'``, never attractive.
+
+    ``overlap`` d (> 0) and ``overlap_rate`` d' (positive while approaching) in d and d/t0;
+    ``stiffness`` k_n in m g d^(-3/2); ``damping`` g_n in m g t0 d^(-3/2). Returns m g.
+    """
+    root = math.sqrt(overlap)
+    force = root * (stiffness * overlap + damping * overlap_rate)
+    return force if force > 0.0 else 0.0
+
+
+@jit_inline
+def hertz_energy(overlap, stiffness):
+    """Elastic energy ``2/5 k_n d^(5/2)`` of the Hertz spring (m g d); its derivative is the force."""
+    return 0.4 * stiffness * overlap * overlap * math.sqrt(overlap)
+
+
+@jit_inline
+def coulomb_friction_magnitude(slip_speed, normal_force, mu, tangential_damping):
+    """Dynamic Coulomb friction ``min(mu F_n, g_t |v_t|)`` (m g), regularised at small slip.
+
+    Below the slip speed ``mu F_n / g_t`` the force is viscous, which removes the
+    discontinuity of the Coulomb law at zero slip.
+    """
+    viscous = tangential_damping * slip_speed
+    cap = mu * normal_force
+    return viscous if viscous < cap else cap
+
+
+@jit_inline
+def rod_contact(xa, ya, ua_x, ua_y, vxa, vya, wa, xb, yb, ub_x, ub_y, vxb, vyb, wb,
+                half_core, stiffness, damping, mu, tangential_damping):
+    """Contact force on rod a from rod b, and the point where it acts.
+
+    Rods: centres (x, y), unit axes u, velocities v (d/t0), angular velocities w (1/t0);
+    both of core half-length ``half_core`` and diameter 1. Virtual spheres of diameter 1 sit
+    at the closest points of the two axes. Returns ``(fx, fy, cx, cy)``: the force on a (m g)
+    and the contact point, midway between the two closest points; ``fx = fy = 0`` without
+    contact. The force on b is exactly ``(-fx, -fy)`` at the same point.
+    """
+    s, t = closest_points(xa, ya, ua_x, ua_y, half_core, xb, yb, ub_x, ub_y, half_core)
+    pax = xa + s * ua_x
+    pay = ya + s * ua_y
+    pbx = xb + t * ub_x
+    pby = yb + t * ub_y
+    dx = pax - pbx
+    dy = pay - pby
+    dist2 = dx * dx + dy * dy
+    if dist2 >= 1.0:
+        return 0.0, 0.0, 0.0, 0.0
+    dist = math.sqrt(dist2)
+    if dist > 1e-12:
+        nx = dx / dist
+        ny = dy / dist
+    else:  # axes cross: push a along its own normal
+        nx = -ua_y
+        ny = ua_x
+    cx = 0.5 * (pax + pbx)
+    cy = 0.5 * (pay + pby)
+    # velocities of the material points of a and b at the contact point
+    rvx = (vxa - wa * (cy - ya)) - (vxb - wb * (cy - yb))
+    rvy = (vya + wa * (cx - xa)) - (vyb + wb * (cx - xb))
+    vn = rvx * nx + rvy * ny
+    fn = hertz_normal_force(1.0 - dist, -vn, stiffness, damping)
+    fx = fn * nx
+    fy = fn * ny
+    tvx = rvx - vn * nx
+    tvy = rvy - vn * ny
+    slip = math.sqrt(tvx * tvx + tvy * tvy)
+    if slip > 0.0 and fn > 0.0:
+        ft = coulomb_friction_magnitude(slip, fn, mu, tangential_damping) / slip
+        fx -= ft * tvx
+        fy -= ft * tvy
+    return fx, fy, cx, cy
+
+
+@jit_inline
+def wall_contact(px, py, radius, stiffness):
+    """Elastic Hertz force (m g) on a rod end at (px, py) from a circular wall of radius R.
+
+    The end is a half-sphere of diameter 1; overlap ``|p| + 1/2 - R``. The force is radial,
+    so it exerts no torque about the centre of the container.
+    """
+    rho = math.sqrt(px * px + py * py)
+    overlap = rho + 0.5 - radius
+    if overlap <= 0.0:
+        return 0.0, 0.0
+    f = stiffness * overlap * math.sqrt(overlap) / rho
+    return -f * px, -f * py

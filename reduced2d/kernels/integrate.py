@@ -1,0 +1,150 @@
+"""Forces on every rod and the time step of the 2D model.
+
+State arrays (dimensionless): ``pos`` (N, 2) centres in d, ``vel`` (N, 2) in d/t0, ``theta``
+(N,) axis angles in rad (the axis u = (cos, sin) points to the light end), ``omega`` (N,) in
+1/t0, ``noise`` (N, 3) unit Gaussian numbers held constant over the noise correlation time
+(axial drive, perpendicular drive, torque). Scalars come packed in ``coef`` (see the ``C_*``
+indices below). Mass 1, moment of inertia ``coef[C_INERTIA]``.
+
+Loop order of one step (kick-drift, i.e. semi-implicit Euler): forces from the state at
+step k, velocities updated with them, positions with the new velocities.
+"""
+import math
+
+import numpy as np
+from numba import prange
+
+from ._jit import jit_parallel, jit_serial
+from .forces import rod_contact, wall_contact
+from .neighbours import neighbour_list
+
+C_HALF_CORE = 0        # (A_r - 1) / 2, d
+C_RADIUS = 1           # container radius R, d
+C_STIFFNESS = 2        # Hertz stiffness k_n, m g d^-3/2
+C_DAMPING = 3          # Hertz damping g_n, m g t0 d^-3/2
+C_MU = 4               # rod-rod Coulomb coefficient
+C_TANGENTIAL = 5       # tangential regularisation g_t, m g t0 / d
+C_WALL_STIFFNESS = 6   # wall Hertz stiffness, m g d^-3/2
+C_DRIVE = 7            # mean axial drive F, m g
+C_DRIVE_STD = 8        # sqrt(V), m g
+C_PERP_STD = 9         # std of the perpendicular drive, m g
+C_TORQUE_STD = 10      # std of the random torque, m g d
+C_FRICTION_PAR = 11    # substrate friction along the axis, m / t0
+C_FRICTION_PERP = 12   # substrate friction across the axis, m / t0
+C_FRICTION_ROT = 13    # rotational substrate friction, m d^2 / t0
+C_INERTIA = 14         # moment of inertia, m d^2
+C_DT = 15              # time step, t0
+C_SKIN = 16            # Verlet skin, d
+N_COEF = 17
+
+
+@jit_parallel
+def accelerations(pos, vel, theta, omega, noise, coef, row_start, neighbours, contacts, acc, alpha):
+    """Write the linear (N, 2) and angular (N,) accelerations of every rod into acc and alpha.
+
+    With ``contacts`` False only the drive and the substrate friction act (free rods).
+    Each rod gathers its own contact forces in neighbour order, so the result does not
+    depend on the number of threads; each pair is evaluated with the lower index first, so
+    the forces on the two rods are exact opposites.
+    """
+    h = coef[C_HALF_CORE]
+    reach2 = (2.0 * h + 1.0) ** 2
+    inertia = coef[C_INERTIA]
+    for k in prange(pos.shape[0]):
+        i = np.int64(k)
+        xi = pos[i, 0]
+        yi = pos[i, 1]
+        ux = math.cos(theta[i])
+        uy = math.sin(theta[i])
+        fx = 0.0
+        fy = 0.0
+        tq = 0.0
+        if contacts:
+            for m in range(row_start[i], row_start[i + 1]):
+                j = neighbours[m]
+                dx = pos[j, 0] - xi
+                dy = pos[j, 1] - yi
+                if dx * dx + dy * dy >= reach2:
+                    continue
+                a = i if i < j else j
+                b = j if i < j else i
+                cfx, cfy, cx, cy = rod_contact(
+                    pos[a, 0], pos[a, 1], math.cos(theta[a]), math.sin(theta[a]),
+                    vel[a, 0], vel[a, 1], omega[a],
+                    pos[b, 0], pos[b, 1], math.cos(theta[b]), math.sin(theta[b]),
+                    vel[b, 0], vel[b, 1], omega[b],
+                    h, coef[C_STIFFNESS], coef[C_DAMPING], coef[C_MU], coef[C_TANGENTIAL])
+                if i == b:
+                    cfx = -cfx
+                    cfy = -cfy
+                fx += cfx
+                fy += cfy
+                tq += (cx - xi) * cfy - (cy - yi) * cfx
+            for end in (-1.0, 1.0):
+                px = xi + end * h * ux
+                py = yi + end * h * uy
+                wfx, wfy = wall_contact(px, py, coef[C_RADIUS], coef[C_WALL_STIFFNESS])
+                fx += wfx
+                fy += wfy
+                tq += (px - xi) * wfy - (py - yi) * wfx
+        # axial drive toward the light end and optional perpendicular drive
+        f_par = coef[C_DRIVE] + coef[C_DRIVE_STD] * noise[i, 0]
+        f_perp = coef[C_PERP_STD] * noise[i, 1]
+        fx += f_par * ux - f_perp * uy
+        fy += f_par * uy + f_perp * ux
+        # substrate friction, anisotropic along / across the axis
+        v_par = vel[i, 0] * ux + vel[i, 1] * uy
+        v_perp = -vel[i, 0] * uy + vel[i, 1] * ux
+        g_par = coef[C_FRICTION_PAR] * v_par
+        g_perp = coef[C_FRICTION_PERP] * v_perp
+        fx -= g_par * ux - g_perp * uy
+        fy -= g_par * uy + g_perp * ux
+        tq += coef[C_TORQUE_STD] * noise[i, 2] - coef[C_FRICTION_ROT] * omega[i]
+        acc[i, 0] = fx
+        acc[i, 1] = fy
+        alpha[i] = tq / inertia
+
+
+@jit_parallel
+def _kick_drift(pos, vel, theta, omega, acc, alpha, dt, ref_pos, ref_theta, half_core, moved):
+    for i in prange(pos.shape[0]):
+        vel[i, 0] += dt * acc[i, 0]
+        vel[i, 1] += dt * acc[i, 1]
+        omega[i] += dt * alpha[i]
+        pos[i, 0] += dt * vel[i, 0]
+        pos[i, 1] += dt * vel[i, 1]
+        theta[i] += dt * omega[i]
+        dx = pos[i, 0] - ref_pos[i, 0]
+        dy = pos[i, 1] - ref_pos[i, 1]
+        moved[i] = math.sqrt(dx * dx + dy * dy) + half_core * abs(theta[i] - ref_theta[i])
+
+
+@jit_serial
+def advance(pos, vel, theta, omega, noise, coef, n_steps, contacts, row_start, neighbours,
+            ref_pos, ref_theta):
+    """Advance the state in place by ``n_steps`` steps with the noise held fixed.
+
+    The Verlet list (``row_start``, ``neighbours``, built at ``ref_pos``, ``ref_theta``) is
+    rebuilt whenever a point of some rod may have moved by half the skin since it was built.
+    Pass an empty ``row_start`` to force a build. Returns the list and its reference state.
+    """
+    n = pos.shape[0]
+    h = coef[C_HALF_CORE]
+    skin = coef[C_SKIN]
+    cutoff = 2.0 * h + 1.0 + skin
+    half_width = coef[C_RADIUS] + h + 1.0
+    acc = np.empty((n, 2))
+    alpha = np.empty(n)
+    moved = np.zeros(n)
+    if contacts and row_start.shape[0] != n + 1:
+        row_start, neighbours = neighbour_list(pos, cutoff, half_width)
+        ref_pos = pos.copy()
+        ref_theta = theta.copy()
+    for _ in range(n_steps):
+        accelerations(pos, vel, theta, omega, noise, coef, row_start, neighbours, contacts, acc, alpha)
+        _kick_drift(pos, vel, theta, omega, acc, alpha, coef[C_DT], ref_pos, ref_theta, h, moved)
+        if contacts and moved.max() > 0.5 * skin:
+            row_start, neighbours = neighbour_list(pos, cutoff, half_width)
+            ref_pos = pos.copy()
+            ref_theta = theta.copy()
+    return row_start, neighbours, ref_pos, ref_theta

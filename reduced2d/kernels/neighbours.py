@@ -1,0 +1,108 @@
+"""Cell lists and Verlet neighbour lists of rod centres (cost linear in N)."""
+import math
+
+import numpy as np
+
+from ._jit import jit_parallel, jit_serial
+from numba import prange
+
+
+@jit_serial
+def cell_list(pos, origin, cell_size, n_cells):
+    """Counting sort of rods into an ``n_cells x n_cells`` square grid.
+
+    ``pos``: (N, 2) centres (d). Returns ``cell_of`` (N,), ``start`` (n_cells^2 + 1,) and
+    ``order`` (N,): the rods of cell k are ``order[start[k]:start[k+1]]``, in index order.
+    Rods outside the grid are put in its border cells.
+    """
+    n = pos.shape[0]
+    cell_of = np.empty(n, np.int64)
+    counts = np.zeros(n_cells * n_cells + 1, np.int64)
+    for i in range(n):
+        cx = int(math.floor((pos[i, 0] - origin) / cell_size))
+        cy = int(math.floor((pos[i, 1] - origin) / cell_size))
+        cx = min(max(cx, 0), n_cells - 1)
+        cy = min(max(cy, 0), n_cells - 1)
+        k = cy * n_cells + cx
+        cell_of[i] = k
+        counts[k + 1] += 1
+    start = np.cumsum(counts)
+    fill = start[:-1].copy()
+    order = np.empty(n, np.int64)
+    for i in range(n):
+        k = cell_of[i]
+        order[fill[k]] = i
+        fill[k] += 1
+    return cell_of, start, order
+
+
+@jit_parallel
+def _count_neighbours(pos, cutoff, cell_of, start, order, n_cells, counts):
+    n = pos.shape[0]
+    cut2 = cutoff * cutoff
+    for i in prange(n):
+        k = cell_of[i]
+        kx = k % n_cells
+        ky = k // n_cells
+        c = 0
+        for qy in range(max(ky - 1, 0), min(ky + 2, n_cells)):
+            for qx in range(max(kx - 1, 0), min(kx + 2, n_cells)):
+                q = qy * n_cells + qx
+                for m in range(start[q], start[q + 1]):
+                    j = order[m]
+                    dx = pos[j, 0] - pos[i, 0]
+                    dy = pos[j, 1] - pos[i, 1]
+                    if j != i and dx * dx + dy * dy < cut2:
+                        c += 1
+        counts[i] = c
+
+
+@jit_parallel
+def _fill_neighbours(pos, cutoff, cell_of, start, order, n_cells, row_start, neighbours):
+    n = pos.shape[0]
+    cut2 = cutoff * cutoff
+    for i in prange(n):
+        k = cell_of[i]
+        kx = k % n_cells
+        ky = k // n_cells
+        c = row_start[i]
+        for qy in range(max(ky - 1, 0), min(ky + 2, n_cells)):
+            for qx in range(max(kx - 1, 0), min(kx + 2, n_cells)):
+                q = qy * n_cells + qx
+                for m in range(start[q], start[q + 1]):
+                    j = order[m]
+                    dx = pos[j, 0] - pos[i, 0]
+                    dy = pos[j, 1] - pos[i, 1]
+                    if j != i and dx * dx + dy * dy < cut2:
+                        neighbours[c] = j
+                        c += 1
+        # insertion sort of the row: the force sum then runs in index order, whenever the
+        # list was built, which keeps runs bit-for-bit reproducible
+        lo = row_start[i]
+        for a in range(lo + 1, c):
+            v = neighbours[a]
+            b = a - 1
+            while b >= lo and neighbours[b] > v:
+                neighbours[b + 1] = neighbours[b]
+                b -= 1
+            neighbours[b + 1] = v
+
+
+@jit_serial
+def neighbour_list(pos, cutoff, half_width):
+    """Full Verlet list: every j != i with ``|r_j - r_i| < cutoff``, rows sorted by j.
+
+    ``pos``: (N, 2) centres (d) inside the square ``[-half_width, half_width]^2``.
+    Returns ``row_start`` (N + 1,) and ``neighbours``: the neighbours of rod i are
+    ``neighbours[row_start[i]:row_start[i+1]]``.
+    """
+    n_cells = max(int(math.floor(2.0 * half_width / cutoff)), 1)
+    cell_size = 2.0 * half_width / n_cells
+    cell_of, start, order = cell_list(pos, -half_width, cell_size, n_cells)
+    counts = np.empty(pos.shape[0], np.int64)
+    _count_neighbours(pos, cutoff, cell_of, start, order, n_cells, counts)
+    row_start = np.zeros(pos.shape[0] + 1, np.int64)
+    row_start[1:] = np.cumsum(counts)
+    neighbours = np.empty(row_start[-1], np.int64)
+    _fill_neighbours(pos, cutoff, cell_of, start, order, n_cells, row_start, neighbours)
+    return row_start, neighbours

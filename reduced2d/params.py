@@ -1,0 +1,204 @@
+"""Parameters of the 2D model and of a run, as frozen, validated dataclasses.
+
+Dimensionless units: length d (rod diameter), mass m (rod mass), time t0 = sqrt(d/g); force
+in m g. For the paper's rods d = 4.76 mm and t0 = 22.0 ms, so a speed of 1 d/t0 is 216 mm/s.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+
+from . import contact
+
+
+class ParameterError(ValueError):
+    """A parameter outside its allowed range; the message names it and the range."""
+
+
+def _check(name, value, *, lo=None, hi=None, lo_open=True, hi_open=False, integer=False):
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ParameterError(f"{name} must be a number (got {value!r})")
+    if integer and (not float(value).is_integer()):
+        raise ParameterError(f"{name} must be a whole number (got {value!r})")
+    if not math.isfinite(value):
+        raise ParameterError(f"{name} must be finite (got {value!r})")
+    below = lo is not None and (value <= lo if lo_open else value < lo)
+    above = hi is not None and (value >= hi if hi_open else value > hi)
+    if below or above:
+        left = "(" if lo_open else "["
+        right = ")" if hi_open else "]"
+        rng = f"{left}{lo if lo is not None else '-inf'}, {hi if hi is not None else 'inf'}{right}"
+        raise ParameterError(f"{name} must be in {rng} (got {value!r})")
+
+
+def spherocylinder_inertia(aspect_ratio):
+    """Moment of inertia (m d^2) of a uniform solid spherocylinder of diameter 1 and length A_r,
+    about a transverse axis through its centre (cylinder of length A_r - 1 plus two half-balls)."""
+    core = aspect_ratio - 1.0
+    a = 0.5
+    v_cyl = math.pi * a * a * core
+    v_ball = 4.0 / 3.0 * math.pi * a ** 3
+    m_cyl = v_cyl / (v_cyl + v_ball)
+    m_ball = 1.0 - m_cyl
+    return (m_cyl * (core * core / 12.0 + a * a / 4.0)
+            + m_ball * (2.0 * a * a / 5.0 + core * core / 4.0 + 3.0 * a * core / 8.0))
+
+
+def rod_area(aspect_ratio):
+    """Projected area (d^2) of one rod: a stadium of width 1 and length A_r."""
+    return (aspect_ratio - 1.0) + math.pi / 4.0
+
+
+@dataclass(frozen=True)
+class ModelParams:
+    """The physics of the 2D model (all dimensionless; DESIGN section 5)."""
+
+    n_rods: int = 900
+    """Number of rods N."""
+    radius: float = 34.2
+    """Radius R of the circular container (d); the paper's R_S = 34.2."""
+    aspect_ratio: float = 2.0
+    """A_r = l / d, total rod length over diameter; core segment length A_r - 1 (d). > 1."""
+    drive_mean: float = 0.25
+    """Mean F of the axial drive toward the light end (m g); paper, Gamma = 2: 0.25."""
+    drive_variance: float = 0.16
+    """Variance V of the axial drive ((m g)^2); paper, Gamma = 2: 0.16."""
+    noise_time: float = 0.6
+    """Correlation time tau_xi (t0) of the drive noise: the noise is a fresh unit Gaussian
+    every tau_xi, held constant in between, so it does not depend on the time step.
+    Default about one plate cycle at 75 Hz (13.3 ms = 0.606 t0)."""
+    friction: float = 5.0
+    """Substrate friction gamma along the axis (m / t0): force -gamma v. The default makes
+    the free drift F / gamma = 0.05 d/t0 (11 mm/s for the paper's rod)."""
+    friction_perpendicular: float | None = None
+    """Substrate friction across the axis (m / t0); None: equal to ``friction``."""
+    friction_rotational: float | None = None
+    """Rotational substrate friction gamma_r (m d^2 / t0): torque -gamma_r omega; None:
+    ``friction`` times the moment of inertia (uniform friction along the rod)."""
+    perpendicular_variance: float = 0.0
+    """Variance of an optional drive across the axis ((m g)^2); 0 in the paper's model."""
+    torque_variance: float = 0.0
+    """Variance of an optional random torque ((m g d)^2); 0 in the paper's model."""
+    stiffness: float = 1.0e4
+    """Hertz stiffness k_n (m g d^-3/2) of rod-rod contacts: force k_n delta^(3/2)."""
+    restitution: float = 0.5
+    """Normal restitution of a head-on rod-rod collision at ``restitution_speed``; it sets
+    the dashpot g_n delta^(1/2) (this restitution falls slowly with impact speed)."""
+    restitution_speed: float = 0.1
+    """Impact speed (d/t0) at which ``restitution`` holds."""
+    friction_coefficient: float = 0.3
+    """Rod-rod dynamic Coulomb coefficient mu: |F_t| <= mu |F_n|."""
+    tangential_damping: float = 20.0
+    """Regularisation g_t (m / t0) of the Coulomb law: |F_t| = min(mu F_n, g_t |v_t|)."""
+    wall_stiffness: float | None = None
+    """Hertz stiffness of the elastic wall (m g d^-3/2); None: equal to ``stiffness``."""
+
+    def __post_init__(self):
+        _check("n_rods", self.n_rods, lo=1, lo_open=False, integer=True)
+        object.__setattr__(self, "n_rods", int(self.n_rods))
+        _check("aspect_ratio", self.aspect_ratio, lo=1.0)
+        _check("radius", self.radius, lo=0.5 * self.aspect_ratio)
+        _check("drive_mean", self.drive_mean, lo=0.0, lo_open=False)
+        for name in ("drive_variance", "perpendicular_variance", "torque_variance"):
+            _check(name, getattr(self, name), lo=0.0, lo_open=False)
+        for name in ("noise_time", "friction", "stiffness", "restitution_speed", "tangential_damping"):
+            _check(name, getattr(self, name), lo=0.0)
+        _check("restitution", self.restitution, lo=0.0, hi=1.0)
+        _check("friction_coefficient", self.friction_coefficient, lo=0.0, lo_open=False)
+        for name, default in (("friction_perpendicular", self.friction),
+                              ("friction_rotational", self.friction * self.inertia),
+                              ("wall_stiffness", self.stiffness)):
+            if getattr(self, name) is None:
+                object.__setattr__(self, name, float(default))
+            _check(name, getattr(self, name), lo=0.0)
+
+    @property
+    def half_core(self):
+        """Half the core segment length, (A_r - 1) / 2 (d)."""
+        return 0.5 * (self.aspect_ratio - 1.0)
+
+    @property
+    def inertia(self):
+        """Moment of inertia of a uniform spherocylinder (m d^2)."""
+        return spherocylinder_inertia(self.aspect_ratio)
+
+    @property
+    def area_fraction(self):
+        """Projected rod area over the container's area."""
+        return self.n_rods * rod_area(self.aspect_ratio) / (math.pi * self.radius ** 2)
+
+    @property
+    def damping(self):
+        """Dashpot coefficient g_n (m g t0 d^-3/2) of rod-rod contacts."""
+        return contact.damping_for_restitution(self.restitution, self.stiffness, 0.5,
+                                               self.restitution_speed)
+
+    @property
+    def min_contact_mass(self):
+        """Smallest effective mass (m) of a rod-rod contact: two rods touching end to end
+        across their axes, each free to turn: 1/m = 2 (1 + h^2 / I)."""
+        return 1.0 / (2.0 * (1.0 + self.half_core ** 2 / self.inertia))
+
+    def to_dict(self):
+        return dataclasses.asdict(self)
+
+
+@dataclass(frozen=True)
+class RunParams:
+    """Numerical settings of one run."""
+
+    dt: float = 2.0e-3
+    """Time step (t0)."""
+    t_end: float = 100.0
+    """Simulated time at the end of the run (t0)."""
+    output_interval: float = 1.0
+    """Simulated time between trajectory frames (t0); a multiple of dt."""
+    checkpoint_interval: float = 50.0
+    """Simulated time between exact checkpoints (t0); a multiple of dt."""
+    seed: int = 0
+    """Seed of the random number generator (initial state and noise)."""
+    skin: float = 0.3
+    """Verlet-list skin (d): the list is rebuilt once a rod may have moved by skin / 2."""
+    impact_speed: float = 1.0
+    """Fastest relative speed (d/t0) the time step must resolve contacts at."""
+    steps_per_contact: int = 20
+    """Fewest time steps per Hertz contact at ``impact_speed`` that a run accepts."""
+
+    def __post_init__(self):
+        for name in ("dt", "t_end", "output_interval", "checkpoint_interval", "skin", "impact_speed"):
+            _check(name, getattr(self, name), lo=0.0)
+        _check("seed", self.seed, lo=0, lo_open=False, integer=True)
+        _check("steps_per_contact", self.steps_per_contact, lo=1, lo_open=False, integer=True)
+        object.__setattr__(self, "seed", int(self.seed))
+        object.__setattr__(self, "steps_per_contact", int(self.steps_per_contact))
+
+    def steps(self, name, interval):
+        """Whole number of time steps in ``interval`` (t0), or ParameterError naming ``name``."""
+        n = interval / self.dt
+        if abs(n - round(n)) > 1e-6 * max(1.0, n) or round(n) < 1:
+            raise ParameterError(f"{name} must be a positive multiple of dt={self.dt} (got {interval})")
+        return int(round(n))
+
+    def to_dict(self):
+        return dataclasses.asdict(self)
+
+
+def check_time_step(model: ModelParams, run: RunParams):
+    """Refuse a time step too large to resolve the model's contacts; say by how much."""
+    m = model.min_contact_mass
+    stiff = max(model.stiffness, model.wall_stiffness)
+    t_contact = contact.contact_duration(0.0, stiff, m, run.impact_speed)
+    limit = t_contact / run.steps_per_contact
+    if run.dt > limit:
+        raise ParameterError(
+            f"dt={run.dt} is too large: a Hertz contact (k_n={stiff:g}, effective mass {m:.3f}) "
+            f"at impact speed {run.impact_speed} lasts {t_contact:.4g} t0; "
+            f"need dt <= {limit:.3g} ({run.steps_per_contact} steps per contact)")
+    viscous = max(model.tangential_damping / m, model.friction, model.friction_perpendicular,
+                  model.friction_rotational / model.inertia)
+    if run.dt * viscous > 0.5:
+        raise ParameterError(
+            f"dt={run.dt} is too large for the viscous rates (fastest {viscous:.4g} / t0); "
+            f"need dt <= {0.5 / viscous:.3g}")
+    run.steps("noise_time", model.noise_time)

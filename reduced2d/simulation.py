@@ -1,0 +1,107 @@
+"""Advance a 2D run: one documented loop order, with writers called on their steps.
+
+Loop order at step k: (1) draw fresh noise if k is a multiple of the noise steps, (2) call
+every reporter whose interval divides k (in the order given), (3) stop at the last step or
+advance to the next step where something is due. Reporters read the state, never change it.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .kernels import integrate as kern
+from .params import ModelParams, RunParams, check_time_step
+from .state import State
+
+
+class SimulationError(RuntimeError):
+    """The state became invalid (NaN, or a rod escaped the container)."""
+
+
+def coefficients(model: ModelParams, run: RunParams) -> np.ndarray:
+    """The scalar coefficients of the kernels, packed as :mod:`.kernels.integrate` expects."""
+    coef = np.zeros(kern.N_COEF)
+    coef[kern.C_HALF_CORE] = model.half_core
+    coef[kern.C_RADIUS] = model.radius
+    coef[kern.C_STIFFNESS] = model.stiffness
+    coef[kern.C_DAMPING] = model.damping
+    coef[kern.C_MU] = model.friction_coefficient
+    coef[kern.C_TANGENTIAL] = model.tangential_damping
+    coef[kern.C_WALL_STIFFNESS] = model.wall_stiffness
+    coef[kern.C_DRIVE] = model.drive_mean
+    coef[kern.C_DRIVE_STD] = np.sqrt(model.drive_variance)
+    coef[kern.C_PERP_STD] = np.sqrt(model.perpendicular_variance)
+    coef[kern.C_TORQUE_STD] = np.sqrt(model.torque_variance)
+    coef[kern.C_FRICTION_PAR] = model.friction
+    coef[kern.C_FRICTION_PERP] = model.friction_perpendicular
+    coef[kern.C_FRICTION_ROT] = model.friction_rotational
+    coef[kern.C_INERTIA] = model.inertia
+    coef[kern.C_DT] = run.dt
+    coef[kern.C_SKIN] = run.skin
+    return coef
+
+
+class Simulation:
+    """Steps a :class:`State` of ``model`` with the numerics of ``run``.
+
+    ``contacts=False`` drops rod-rod and wall forces: independent free rods (used for
+    single-rod statistics).
+    """
+
+    def __init__(self, model: ModelParams, run: RunParams, state: State, contacts=True):
+        if contacts:
+            check_time_step(model, run)
+        else:
+            run.steps("noise_time", model.noise_time)
+        self.model, self.run, self.state, self.contacts = model, run, state, contacts
+        self.noise_steps = run.steps("noise_time", model.noise_time)
+        self.coef = coefficients(model, run)
+        self._list = (np.zeros(0, np.int64), np.zeros(0, np.int64), state.pos.copy(), state.theta.copy())
+
+    @property
+    def time(self):
+        """Simulated time (t0) of the current state."""
+        return self.state.step * self.run.dt
+
+    def _check(self):
+        s = self.state
+        if not (np.isfinite(s.pos).all() and np.isfinite(s.vel).all()
+                and np.isfinite(s.theta).all() and np.isfinite(s.omega).all()):
+            raise SimulationError(f"non-finite state at step {s.step}: lower dt or stiffness")
+        if self.contacts:
+            r = np.hypot(s.pos[:, 0], s.pos[:, 1])
+            if r.max() > self.model.radius:
+                i = int(r.argmax())
+                raise SimulationError(
+                    f"rod {i} left the container at step {s.step} (|r| = {r[i]:.3f} > R = "
+                    f"{self.model.radius}): lower dt or raise wall_stiffness")
+
+    def advance(self, n_steps):
+        """Advance by ``n_steps`` with the noise currently held (no events in between)."""
+        s = self.state
+        row_start, nbrs, ref_pos, ref_theta = self._list
+        self._list = kern.advance(s.pos, s.vel, s.theta, s.omega, s.noise, self.coef, n_steps,
+                                  self.contacts, row_start, nbrs, ref_pos, ref_theta)
+        s.step += n_steps
+        self._check()
+
+    def run_to(self, end_step, reporters=(), progress=None):
+        """Run until ``state.step == end_step``, calling ``reporter(sim)`` on its steps.
+
+        ``reporters``: pairs ``(every_n_steps, callable)``; ``progress(steps_done)`` is
+        called after each chunk.
+        """
+        s = self.state
+        while True:
+            if s.step % self.noise_steps == 0 and s.noise_step != s.step:
+                s.draw_noise()
+            for every, report in reporters:
+                if s.step % every == 0:
+                    report(self)
+            if s.step >= end_step:
+                return
+            events = [self.noise_steps] + [every for every, _ in reporters]
+            nxt = min(end_step, min((s.step // e + 1) * e for e in events))
+            start = s.step
+            self.advance(nxt - start)
+            if progress is not None:
+                progress(nxt - start)

@@ -1,0 +1,105 @@
+"""The exact state of a 2D run, and how a fresh one is made."""
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+
+import numpy as np
+
+from .kernels import integrate as kern
+from .kernels.neighbours import neighbour_list
+from .kernels.overlap import max_overlap
+from .params import ModelParams, ParameterError
+
+
+@dataclass
+class State:
+    """Everything a run needs to continue bit for bit.
+
+    ``pos`` (N, 2) centres (d), ``vel`` (N, 2) (d/t0), ``theta`` (N,) axis angles (rad, the
+    axis points to the light end), ``omega`` (N,) (1/t0), ``noise`` (N, 3) the unit Gaussians
+    in force (axial, perpendicular, torque), drawn at step ``noise_step``; ``rng`` the
+    generator that draws them. Contacts carry no history, so nothing else is needed.
+    """
+
+    step: int
+    pos: np.ndarray
+    vel: np.ndarray
+    theta: np.ndarray
+    omega: np.ndarray
+    noise: np.ndarray
+    noise_step: int
+    rng: np.random.Generator
+
+    @property
+    def n(self):
+        return self.pos.shape[0]
+
+    def draw_noise(self):
+        """Fresh unit Gaussians for every rod, held until the next draw."""
+        self.noise = self.rng.standard_normal((self.n, 3))
+        self.noise_step = self.step
+
+    def rng_state_json(self):
+        return json.dumps(self.rng.bit_generator.state)
+
+    @staticmethod
+    def rng_from_json(text):
+        state = json.loads(text)
+        bitgen = getattr(np.random, state["bit_generator"])()
+        bitgen.state = state
+        return np.random.Generator(bitgen)
+
+
+#: Overlap (d) below which a placement counts as overlap-free.
+PLACEMENT_TOLERANCE = 1e-3
+
+
+def random_placement(model: ModelParams, rng: np.random.Generator, max_iterations=20000):
+    """Centres (N, 2) and angles (N,) of N rods inside the wall, none overlapping.
+
+    Rods are dropped uniformly at random (headings uniform) and their overlaps are then
+    removed by steepest descent of the Hertz overlap energy, so any area fraction below
+    jamming can be reached. Raises ParameterError when the packing cannot be reached.
+    """
+    n, h, radius = model.n_rods, model.half_core, model.radius
+    reach = radius - 0.5 - h
+    r = reach * np.sqrt(rng.uniform(0.0, 1.0, n))
+    phi = rng.uniform(0.0, 2.0 * np.pi, n)
+    pos = np.column_stack([r * np.cos(phi), r * np.sin(phi)])
+    theta = rng.uniform(-np.pi, np.pi, n)
+    coef = np.zeros(kern.N_COEF)
+    coef[kern.C_HALF_CORE] = h
+    coef[kern.C_RADIUS] = radius
+    coef[kern.C_STIFFNESS] = 1.0
+    coef[kern.C_WALL_STIFFNESS] = 1.0
+    coef[kern.C_INERTIA] = 1.0
+    zeros2, zeros1, noise = np.zeros((n, 2)), np.zeros(n), np.zeros((n, 3))
+    acc, alpha = np.empty((n, 2)), np.empty(n)
+    cutoff, half_width = 2.0 * h + 1.0, radius + h + 1.0
+    step_cap = 0.05
+    for _ in range(max_iterations):
+        row_start, nbrs = neighbour_list(pos, cutoff, half_width)
+        worst = max_overlap(pos, theta, h, radius, row_start, nbrs)
+        if worst < PLACEMENT_TOLERANCE:
+            return pos, theta
+        kern.accelerations(pos, zeros2, theta, zeros1, noise, coef, row_start, nbrs, True, acc, alpha)
+        shift = np.linalg.norm(acc, axis=1) + h * np.abs(alpha)
+        scale = np.minimum(1.0, step_cap / np.maximum(shift, 1e-300))
+        pos += acc * scale[:, None]
+        theta += alpha * scale
+    raise ParameterError(
+        f"n_rods={n} (area fraction {model.area_fraction:.3f}) could not be placed without "
+        f"overlap in radius {radius} (largest overlap {worst:.3g} d after {max_iterations} "
+        f"iterations); lower n_rods or the area fraction")
+
+
+def initial_state(model: ModelParams, seed: int) -> State:
+    """Rods at rest, placed at random without overlap; noise drawn for step 0."""
+    rng = np.random.default_rng(seed)
+    pos, theta = random_placement(model, rng)
+    n = model.n_rods
+    state = State(step=0, pos=pos, vel=np.zeros((n, 2)), theta=theta, omega=np.zeros(n),
+                  noise=np.zeros((n, 3)), noise_step=-1, rng=rng)
+    state.draw_noise()
+    return state
