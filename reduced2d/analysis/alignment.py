@@ -34,10 +34,10 @@ class VelocityOrientationAngleResult:
 
 
 class VelocityOrientationAngle(Computable):
-    """PDF of phi in ``bins`` equal bins on (-pi, pi], from boxes of side ``box`` (d) holding at
-    least ``min_count`` rods."""
+    """PDF of phi in ``bins`` equal bins on (-pi, pi] (odd by default, so one bin is centred on
+    0), from boxes of side ``box`` (d) holding at least ``min_count`` rods."""
 
-    def __init__(self, box=2.0, min_count=1, bins=36):
+    def __init__(self, box=2.0, min_count=1, bins=35):
         self._field = BoxVelocityField(box, min_count)
         self.bins = positive_int(bins, "bins", minimum=2)
 

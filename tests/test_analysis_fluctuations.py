@@ -1,0 +1,88 @@
+"""Number fluctuations Delta n(n) and their log-log slope (paper Fig. 3a) on point processes with known slope."""
+import numpy as np
+import pytest
+
+from reduced2d.analysis import REFERENCE_SLOPES, NumberFluctuations
+from reduced2d.analysis.fluctuations import circle_counts
+
+RADIUS, HALF_SIDE, DENSITY = 30.0, 30.0, 0.3
+FAR = 1.0e6  # where padding points go: outside every circle
+
+
+def padded(frames_of_points):
+    """Stack point sets of different sizes into (frames, N_max, 2), padding with far-away points."""
+    n = max(len(p) for p in frames_of_points)
+    out = np.full((len(frames_of_points), n, 2), FAR)
+    for f, p in enumerate(frames_of_points):
+        out[f, :len(p)] = p
+    return out
+
+
+def poisson_frames(rng, frames):
+    """Independent frames of a Poisson process of intensity DENSITY on a square covering the circles."""
+    counts = rng.poisson(DENSITY * (2 * HALF_SIDE) ** 2, frames)
+    return padded([rng.uniform(-HALF_SIDE, HALF_SIDE, (k, 2)) for k in counts])
+
+
+def thomas_frames(rng, frames, children=10, sigma=4.0):
+    """Independent frames of a Thomas cluster process (Poisson parents, Gaussian clusters) of intensity DENSITY."""
+    reach = HALF_SIDE + 3 * sigma
+    out = []
+    for _ in range(frames):
+        parents = rng.uniform(-reach, reach, (rng.poisson(DENSITY / children * (2 * reach) ** 2), 2))
+        k = rng.poisson(children, len(parents))
+        out.append(np.repeat(parents, k, axis=0) + rng.normal(0.0, sigma, (k.sum(), 2)))
+    return padded(out)
+
+
+def test_circle_counts_match_a_double_loop():
+    rng = np.random.default_rng(0)
+    pos = rng.uniform(-10, 10, (4, 50, 2))
+    radii = np.array([1.0, 2.5, 5.0, 9.0])
+    naive = np.array([[sum(np.hypot(*(p - [1.0, -0.5])) < r for p in frame) for r in radii] for frame in pos])
+    np.testing.assert_array_equal(circle_counts(pos, radii, np.array([1.0, -0.5])), naive)
+
+
+def test_poisson_points_give_slope_one_half_within_error():
+    nf = NumberFluctuations().compute(poisson_frames(np.random.default_rng(1), 600), RADIUS)
+    assert 0 < nf.slope_error < 0.03
+    assert abs(nf.slope - REFERENCE_SLOPES["sqrt_n"]) < 3 * nf.slope_error
+    # Poisson: mean = density * area, variance = mean
+    area = np.pi * (nf.radii * RADIUS) ** 2
+    np.testing.assert_allclose(nf.mean, DENSITY * area, rtol=0.05)
+    np.testing.assert_allclose(nf.std[nf.fitted] ** 2, nf.mean[nf.fitted], rtol=0.25)
+    assert nf.fitted.all()
+    assert np.exp(nf.intercept) == pytest.approx(1.0, rel=0.15)
+
+
+def test_block_jackknife_error_matches_the_spread_over_realisations():
+    rng = np.random.default_rng(2)
+    fits = np.array([(f.slope, f.slope_error) for f in
+                     (NumberFluctuations().compute(poisson_frames(rng, 300), RADIUS) for _ in range(16))])
+    spread, typical_error = fits[:, 0].std(ddof=1), fits[:, 1].mean()
+    assert 0.5 * spread < typical_error < 2.0 * spread
+
+
+def test_clustered_process_gives_a_larger_slope():
+    nf = NumberFluctuations().compute(thomas_frames(np.random.default_rng(3), 400), RADIUS)
+    assert nf.slope - REFERENCE_SLOPES["sqrt_n"] > 5 * nf.slope_error
+    assert nf.slope > REFERENCE_SLOPES["toner_tu"]
+
+
+def test_too_few_usable_circles_gives_nan_and_inputs_are_checked():
+    rng = np.random.default_rng(4)
+    sparse = rng.uniform(-30, 30, (40, 3, 2))
+    nf = NumberFluctuations(radii=[0.05, 0.1], min_mean=5.0).compute(sparse, RADIUS)
+    assert not nf.fitted.any() and np.isnan(nf.slope) and np.isnan(nf.slope_error)
+    with pytest.raises(ValueError, match="frames"):
+        NumberFluctuations(n_blocks=10).compute(sparse[:10], RADIUS)
+    with pytest.raises(ValueError, match="radii"):
+        NumberFluctuations(radii=[0.5, 1.5])
+    with pytest.raises(ValueError, match="radii"):
+        NumberFluctuations(radii=[0.0, 0.5])
+    with pytest.raises(ValueError, match="n_blocks"):
+        NumberFluctuations(n_blocks=1)
+    with pytest.raises(ValueError, match="radius"):
+        NumberFluctuations().compute(sparse, 0.0)
+    with pytest.raises(ValueError, match="positions"):
+        NumberFluctuations().compute(np.full((40, 3, 2), np.nan), RADIUS)
