@@ -12,10 +12,11 @@ from .correlation import VelocityCorrelation
 from .density import RadialDensity, WallAggregation, rod_area
 from .fluctuations import REFERENCE_SLOPES, NumberFluctuations
 from .order import NearestNeighbourOrder
+from .summary import collective_summary
 from .velocity import BoxVelocityField, Displacements, displacement_velocities
 
 __all__ = [
     "BoxVelocityField", "Displacements", "NearestNeighbourOrder", "NumberFluctuations",
     "REFERENCE_SLOPES", "RadialDensity", "VelocityCorrelation", "VelocityOrientationAngle",
-    "WallAggregation", "displacement_velocities", "rod_area",
+    "WallAggregation", "collective_summary", "displacement_velocities", "rod_area",
 ]

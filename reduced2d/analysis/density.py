@@ -46,10 +46,14 @@ def rod_sample_points(aspect_ratio, resolution):
     return pts, rod_area(aspect_ratio) / len(pts)
 
 
-def _check_rods(positions, theta, radius, aspect_ratio, method, center):
-    pos = frames_of_points(positions, "positions")
+def _check_method(method):
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+    return method
+
+
+def _check_rods(positions, theta, radius, aspect_ratio, method, center):
+    pos = frames_of_points(positions, "positions")
     if theta is not None:
         theta = matching_angles(theta, pos.shape[:2])
     elif method == "exact":
@@ -106,9 +110,7 @@ class RadialDensity(Computable):
     def __init__(self, edges=None, method="exact", resolution=0.1):
         self._edges = increasing_edges(np.linspace(0.0, 1.0, 21) if edges is None else edges,
                                       "edges", 0.0, np.inf)
-        if method not in METHODS:
-            raise ValueError(f"method must be one of {METHODS}, got {method!r}")
-        self.method = method
+        self.method = _check_method(method)
         self.resolution = positive(resolution, "resolution")
 
     def compute(self, positions, theta, radius, aspect_ratio, center=(0.0, 0.0)):
@@ -147,9 +149,7 @@ class WallAggregation(Computable):
     def __init__(self, wall_width=None, inner=0.5, method="exact", resolution=0.1):
         self.wall_width = None if wall_width is None else positive(wall_width, "wall_width")
         self.inner = positive(inner, "inner")
-        if method not in METHODS:
-            raise ValueError(f"method must be one of {METHODS}, got {method!r}")
-        self.method = method
+        self.method = _check_method(method)
         self.resolution = positive(resolution, "resolution")
 
     def compute(self, positions, theta, radius, aspect_ratio, center=(0.0, 0.0)):
