@@ -1,0 +1,238 @@
+"""Command line: ``rods-bounce`` (also ``python -m bouncing3d``).
+
+Subcommands: run, sweep, summary, plot, convergence, drop.  Numbers go to
+stdout as JSON with --json; errors exit with status 2 and one line on stderr.
+Options may also come from a TOML file (--config) with tables [rod], [engine]
+and [run]; command-line options override it.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+import tomllib
+from dataclasses import fields, replace
+
+from .engine import EngineSettings
+from .rod import Rod
+from .run import RunConfig, simulate, drop_test
+
+ROD_FLAGS = {"shape": str, "lateral_friction": float, "restitution": float,
+             "rolling_friction_m": float, "spinning_friction_m": float,
+             "com_offset_fraction": float}
+ENGINE_FLAGS = {"time_step_s": float, "length_scale": float, "solver_iterations": int,
+                "restitution_velocity_threshold_m_s": float, "collision_margin_m": float,
+                "rod_segments": int, "plate_shape": str}
+
+
+def _add_model_options(p):
+    p.add_argument("--config", help="TOML file with [rod], [engine], [run] tables")
+    for name, typ in {**ROD_FLAGS, **ENGINE_FLAGS}.items():
+        p.add_argument("--" + name.replace("_", "-"), dest=name, type=typ, default=None)
+    p.add_argument("--frame-rate-hz", dest="frame_rate_hz", type=float, default=None)
+    p.add_argument("--frequency-hz", dest="frequency_hz", type=float, default=None)
+    p.add_argument("--tilt-rad", dest="tilt_rad", type=float, default=None)
+    p.add_argument("--json", action="store_true", help="print results as JSON on stdout")
+
+
+def _base_config(a, gamma: float, duration_s: float, seeds) -> RunConfig:
+    toml = {}
+    if getattr(a, "config", None):
+        with open(a.config, "rb") as f:
+            toml = tomllib.load(f)
+    known = {"rod": {f.name for f in fields(Rod)}, "engine": {f.name for f in fields(EngineSettings)},
+             "run": {"frame_rate_hz", "frequency_hz", "tilt_rad", "spacing_m"}}
+    for table, keys in toml.items():
+        if table not in known or not isinstance(keys, dict):
+            raise ValueError(f"config: unknown table [{table}] (allowed: rod, engine, run)")
+        bad = set(keys) - known[table]
+        if bad:
+            raise ValueError(f"config: unknown key(s) {sorted(bad)} in [{table}]")
+    rod_kw = dict(toml.get("rod", {}))
+    eng_kw = dict(toml.get("engine", {}))
+    run_kw = dict(toml.get("run", {}))
+    for k in ROD_FLAGS:
+        if getattr(a, k, None) is not None:
+            rod_kw[k] = getattr(a, k)
+    for k in ENGINE_FLAGS:
+        if getattr(a, k, None) is not None:
+            eng_kw[k] = getattr(a, k)
+    for k in ("frame_rate_hz", "frequency_hz", "tilt_rad"):
+        if getattr(a, k, None) is not None:
+            run_kw[k] = getattr(a, k)
+    return RunConfig(gamma=gamma, duration_s=duration_s, seeds=tuple(seeds), rod=Rod(**rod_kw),
+                     settings=EngineSettings(**eng_kw), **run_kw)
+
+
+def _print(obj, as_json: bool):
+    if as_json:
+        print(json.dumps(obj, indent=1, default=_jsonable))
+    else:
+        rows = obj if isinstance(obj, list) else [obj]
+        for r in rows:
+            print("  ".join(f"{k}={_fmt(v)}" for k, v in r.items()))
+
+
+def _jsonable(v):
+    try:
+        return float(v)
+    except Exception:
+        return str(v)
+
+
+def _fmt(v):
+    return f"{v:.4g}" if isinstance(v, float) else str(v)
+
+
+def _json_clean(rows):
+    """NaN/inf are not JSON: replace them by None."""
+    return [{k: (None if isinstance(v, float) and not math.isfinite(v) else v)
+             for k, v in r.items()} for r in rows]
+
+
+def cmd_run(a):
+    from . import io
+    from .stats import summarize
+    cfg = _base_config(a, a.gamma, a.duration, [a.seed])
+    if os.path.exists(a.out) and not a.overwrite:
+        raise FileExistsError(f"output {a.out} exists; pass --overwrite to replace it")
+    tmp = a.out + ".part"
+    io.create(tmp, "run", {"kind": "run", "base": cfg.to_dict()}, overwrite=True)
+    for r in simulate(cfg, progress=_bar(cfg.duration_s, a)):
+        io.append_run(tmp, cfg.gamma, r)
+    os.replace(tmp, a.out)
+    _, runs = io.read(a.out)
+    _print(_json_clean(summarize(runs, cfg.frequency_hz)), a.json)
+
+
+def _bar(total_s, a):
+    from tqdm import tqdm
+    bar = tqdm(total=total_s, unit="sim s", disable=not sys.stderr.isatty())
+    return lambda ds: bar.update(ds)
+
+
+def cmd_sweep(a):
+    from .sweep import parse_gammas, run_sweep, default_executor
+    from . import io
+    from .stats import summarize
+    gammas = parse_gammas(a.gammas)
+    if a.seeds < 1:
+        raise ValueError(f"seeds must be >= 1, got {a.seeds}")
+    base = _base_config(a, gammas[0], a.duration, [0])
+    executor = None
+    if a.scheduler:
+        from dask.distributed import Client
+        executor = Client(a.scheduler).get_executor()
+    elif a.workers:
+        executor = default_executor(a.workers)
+    try:
+        run_sweep(a.out, base, gammas, range(a.first_seed, a.first_seed + a.seeds),
+                  rods_per_world=a.rods_per_world, executor=executor,
+                  overwrite=a.overwrite, resume=a.resume)
+    finally:
+        if executor is not None and hasattr(executor, "shutdown"):
+            executor.shutdown()
+    _, runs = io.read(a.out)
+    _print(_json_clean(summarize(runs, base.frequency_hz)), a.json)
+
+
+def cmd_summary(a):
+    from . import io
+    from .stats import summarize
+    config, runs = io.read(a.file)
+    f = config["base"]["frequency_hz"]
+    _print(_json_clean(summarize(runs, f, a.min_flight_s)), a.json)
+
+
+def cmd_plot(a):
+    from . import io
+    from .plots import make_all
+    config, runs = io.read(a.file)
+    outdir = a.outdir or os.path.splitext(a.file)[0] + "_figures"
+    paths = make_all(config, runs, outdir, gamma=a.gamma, overwrite=a.overwrite)
+    _print({"figures": paths}, a.json) if a.json else print("\n".join(paths))
+
+
+def cmd_convergence(a):
+    from .convergence import convergence
+    base = _base_config(a, a.gamma, a.duration, range(a.seeds))
+    res = convergence(base)
+    _print(_json_clean([res])[0], a.json)
+
+
+def cmd_drop(a):
+    cfg = _base_config(a, 0.0, 1.0, [0])
+    out = drop_test(cfg.rod, cfg.settings, height_m=a.height_m)
+    _print(out, a.json)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="rods-bounce", description=__doc__.splitlines()[0])
+    sub = p.add_subparsers(dest="cmd", required=True)
+
+    r = sub.add_parser("run", help="one rod at one Gamma -> HDF5")
+    r.add_argument("--gamma", type=float, required=True, help="Gamma = A w^2 / g, 0 to 10")
+    r.add_argument("--duration", type=float, default=10.0, help="simulated seconds")
+    r.add_argument("--seed", type=int, default=0)
+    r.add_argument("--out", required=True)
+    r.add_argument("--overwrite", action="store_true")
+    _add_model_options(r)
+    r.set_defaults(func=cmd_run)
+
+    s = sub.add_parser("sweep", help="every (Gamma, seed) in parallel -> one HDF5 file")
+    s.add_argument("--gammas", default="1.5:5:0.25", help="start:stop:step or a,b,c")
+    s.add_argument("--seeds", type=int, default=8, help="number of seeds")
+    s.add_argument("--first-seed", type=int, default=0)
+    s.add_argument("--duration", type=float, default=60.0, help="simulated seconds per run")
+    s.add_argument("--out", required=True)
+    s.add_argument("--rods-per-world", type=int, default=4)
+    s.add_argument("--workers", type=int, default=None, help="local processes (default: cores)")
+    s.add_argument("--scheduler", default=None, help="dask.distributed scheduler address")
+    s.add_argument("--overwrite", action="store_true")
+    s.add_argument("--resume", action="store_true", help="skip runs already in --out")
+    _add_model_options(s)
+    s.set_defaults(func=cmd_sweep)
+
+    m = sub.add_parser("summary", help="statistics per Gamma of a run or sweep file")
+    m.add_argument("file")
+    m.add_argument("--min-flight-s", type=float, default=1e-3,
+                   help="free flight before a contact for it to count as an impact")
+    m.add_argument("--json", action="store_true")
+    m.set_defaults(func=cmd_summary)
+
+    pl = sub.add_parser("plot", help="PNG figures of a sweep file")
+    pl.add_argument("file")
+    pl.add_argument("--gamma", type=float, default=2.0, help="Gamma of the PDF and side-view figures")
+    pl.add_argument("--outdir", default=None)
+    pl.add_argument("--overwrite", action="store_true")
+    pl.add_argument("--json", action="store_true")
+    pl.set_defaults(func=cmd_plot)
+
+    c = sub.add_parser("convergence", help="rerun with half the time step and tighter settings")
+    c.add_argument("--gamma", type=float, required=True)
+    c.add_argument("--duration", type=float, default=30.0)
+    c.add_argument("--seeds", type=int, default=4)
+    _add_model_options(c)
+    c.set_defaults(func=cmd_convergence)
+
+    d = sub.add_parser("drop", help="drop test: effective restitution at the chosen step")
+    d.add_argument("--height-m", type=float, default=2e-3)
+    _add_model_options(d)
+    d.set_defaults(func=cmd_drop)
+    return p
+
+
+def main(argv=None) -> int:
+    a = build_parser().parse_args(argv)
+    try:
+        a.func(a)
+    except (ValueError, FileExistsError, FileNotFoundError, OSError, TypeError) as e:
+        print(f"rods-bounce {a.cmd}: error: {e}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,272 @@
+"""The only module that talks to pybullet.
+
+SI units at the interface.  Inside, lengths are multiplied by
+``EngineSettings.length_scale`` (masses and times are unchanged), so
+accelerations, velocities and forces carry one factor of the scale and
+moments of inertia two.  The plate is driven in its own frame: the plate is a
+static box whose top face is z = 0 and the rods feel the effective gravity
+g_eff(t) = -g (1 - Gamma sin(w t)), which is exact for a rigid plate moving as
+z_p = A sin(w t) with Gamma = A w^2 / g.  Lab heights are plate-frame heights
+plus z_p(t).
+
+pybullet keeps some settings (the contact breaking threshold) in process-wide
+globals, so every global setting is applied on every :class:`PlateWorld`
+construction, and a process should hold one world at a time.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, asdict
+
+import numpy as np
+import pybullet as pb
+
+from .rod import Rod
+
+G_M_S2 = 9.81
+
+
+@dataclass(frozen=True)
+class EngineSettings:
+    """Numerical settings (SI).
+
+    time_step_s : integration step [s].
+    length_scale : internal length unit is 1/length_scale m.
+    solver_iterations : sequential-impulse iterations per step.
+    collision_margin_m : convex collision margin of the rod shape [m].
+    contact_breaking_threshold_m : distance at which cached contact points
+        are dropped [m] (process-wide in Bullet).
+    restitution_velocity_threshold_m_s : restitution is zeroed below this
+        normal approach speed [m/s].
+    split_impulse : use split impulse (position correction without adding
+        momentum).
+    split_impulse_penetration_threshold_m : penetration above which split
+        impulse is used [m].
+    erp : error reduction for contacts (position correction per step).
+    maximal_coordinates : build the rod as a btRigidBody instead of a
+        btMultiBody (same results in the drop test; off by default).
+    plate_half_width_m, plate_thickness_m : the box plate [m].
+    plate_shape : "box" (default) or "plane" (GEOM_PLANE).
+    rod_segments : 1 = one convex cylinder (Bullet adds one contact point per
+        step, so a flat landing is taken one end first); n > 1 = the same
+        cylinder as n coaxial slices (a flat landing touches along the whole
+        line at once; see docs/bouncing3d.md for why this is not the default).
+    """
+
+    time_step_s: float = 1e-4
+    length_scale: float = 100.0
+    solver_iterations: int = 50
+    collision_margin_m: float = 1e-5
+    contact_breaking_threshold_m: float = 2e-4
+    restitution_velocity_threshold_m_s: float = 5e-3
+    split_impulse: bool = True
+    split_impulse_penetration_threshold_m: float = 1e-3
+    erp: float = 0.0
+    maximal_coordinates: bool = False
+    plate_half_width_m: float = 20.0
+    plate_thickness_m: float = 0.02
+    plate_shape: str = "box"
+    rod_segments: int = 1
+
+    def __post_init__(self):
+        for name, lo, hi in (("time_step_s", 1e-6, 1e-2), ("length_scale", 1.0, 1e4),
+                             ("solver_iterations", 1, 10000),
+                             ("collision_margin_m", 0.0, 1e-3),
+                             ("contact_breaking_threshold_m", 1e-7, 1e-2),
+                             ("restitution_velocity_threshold_m_s", 0.0, 1.0),
+                             ("erp", 0.0, 1.0), ("split_impulse_penetration_threshold_m", -1e-2, 1e-2), ("plate_half_width_m", 0.1, 1e3),
+                             ("plate_thickness_m", 1e-3, 1.0), ("rod_segments", 1, 16)):
+            v = getattr(self, name)
+            if not (np.isfinite(v) and lo <= v <= hi):
+                raise ValueError(f"{name} must be in [{lo:g}, {hi:g}], got {v!r}")
+
+        if self.plate_shape not in ("box", "plane"):
+            raise ValueError(f"plate_shape must be 'box' or 'plane', got {self.plate_shape!r}")
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def plate_gravity_m_s2(t_s, gamma: float, frequency_hz: float):
+    """Effective vertical gravity in the plate frame [m/s^2]: -g (1 - Gamma sin wt)."""
+    return -G_M_S2 * (1.0 - gamma * np.sin(2 * np.pi * frequency_hz * np.asarray(t_s)))
+
+
+class PlateWorld:
+    """Rods on a shaken plate; rods never collide with each other.
+
+    Parameters
+    ----------
+    rod : the rod (all rods in a world are identical).
+    poses : list of (geometric-centre position [m] shape (3,), quaternion
+        (x, y, z, w) shape (4,)) in the plate frame, one per rod.
+    gamma, frequency_hz : plate drive.
+    settings : numerical settings.
+    """
+
+    def __init__(self, rod: Rod, poses, gamma: float, frequency_hz: float,
+                 settings: EngineSettings = EngineSettings()):
+        self.rod, self.gamma, self.frequency_hz, self.settings = rod, gamma, frequency_hz, settings
+        self.s = float(settings.length_scale)
+        self.t_s = 0.0
+        self.n_steps = 0
+        self.cid = pb.connect(pb.DIRECT)
+        c = self.cid
+        s = self.s
+        pb.resetSimulation(physicsClientId=c)
+        pb.setTimeStep(settings.time_step_s, physicsClientId=c)
+        # Every global setting, every time (some are process-wide in Bullet).
+        pb.setPhysicsEngineParameter(
+            fixedTimeStep=settings.time_step_s, numSubSteps=0,
+            numSolverIterations=int(settings.solver_iterations),
+            useSplitImpulse=int(settings.split_impulse),
+            splitImpulsePenetrationThreshold=settings.split_impulse_penetration_threshold_m * s,
+            contactBreakingThreshold=settings.contact_breaking_threshold_m * s,
+            restitutionVelocityThreshold=settings.restitution_velocity_threshold_m_s * s,
+            contactSlop=0.0, warmStartingFactor=0.0,
+            erp=settings.erp, contactERP=settings.erp, frictionERP=settings.erp,
+            globalCFM=0.0, solverResidualThreshold=1e-12, enableConeFriction=0,
+            deterministicOverlappingPairs=1, allowedCcdPenetration=0.0,
+            enableSAT=0, minimumSolverIslandSize=1, maxNumCmdPer1ms=0,
+            constraintSolverType=pb.CONSTRAINT_SOLVER_LCP_SI,
+            physicsClientId=c)
+        self._set_gravity(0.0)
+
+        hw, th = settings.plate_half_width_m * s, settings.plate_thickness_m * s
+        if settings.plate_shape == "box":
+            plate_shape = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=[hw, hw, th / 2],
+                                                  physicsClientId=c)
+            zp = -th / 2
+        else:
+            plate_shape = pb.createCollisionShape(pb.GEOM_PLANE, physicsClientId=c)
+            zp = 0.0
+        self.plate = pb.createMultiBody(baseMass=0.0, baseCollisionShapeIndex=plate_shape,
+                                        basePosition=[0, 0, zp], physicsClientId=c)
+        pb.changeDynamics(self.plate, -1, lateralFriction=1.0, restitution=1.0,
+                          rollingFriction=0.0, spinningFriction=0.0,
+                          contactProcessingThreshold=0.0, physicsClientId=c)
+
+        R, L = rod.radius_m * s, rod.length_m * s
+        nseg = int(settings.rod_segments)
+        if rod.shape == "cylinder" and nseg == 1:
+            shape = pb.createCollisionShape(pb.GEOM_CYLINDER, radius=R, height=L,
+                                            physicsClientId=c)
+        elif rod.shape == "cylinder":
+            # the same cylinder as nseg coaxial slices: each slice makes its own
+            # contact point, so a line contact is resolved in one step
+            hseg = L / nseg
+            zs = [(-L / 2 + (k + 0.5) * hseg) for k in range(nseg)]
+            shape = pb.createCollisionShapeArray(
+                [pb.GEOM_CYLINDER] * nseg, radii=[R] * nseg, lengths=[hseg] * nseg,
+                collisionFramePositions=[[0, 0, z] for z in zs], physicsClientId=c)
+        else:  # capsule of overall length l: straight part l - d
+            shape = pb.createCollisionShape(pb.GEOM_CAPSULE, radius=R, height=L - 2 * R,
+                                            physicsClientId=c)
+        inertia = rod.inertia_kg_m2() * s * s
+        com = rod.com_body_m() * s
+        self.rods = []
+        for pos_m, quat in poses:
+            b = pb.createMultiBody(baseMass=rod.mass_kg, baseCollisionShapeIndex=shape,
+                                   basePosition=list(np.asarray(pos_m, float) * s),
+                                   baseOrientation=list(quat),
+                                   baseInertialFramePosition=list(com),
+                                   baseInertialFrameOrientation=[0, 0, 0, 1],
+                                   useMaximalCoordinates=bool(settings.maximal_coordinates),
+                                   physicsClientId=c)
+            pb.changeDynamics(b, -1, mass=rod.mass_kg, localInertiaDiagonal=list(inertia),
+                              lateralFriction=rod.lateral_friction,
+                              restitution=rod.restitution,
+                              rollingFriction=rod.rolling_friction_m * s,
+                              spinningFriction=rod.spinning_friction_m * s,
+                              linearDamping=0.0, angularDamping=0.0,
+                              contactProcessingThreshold=0.0,
+                              collisionMargin=settings.collision_margin_m * s,
+                              ccdSweptSphereRadius=0.0,
+                              activationState=pb.ACTIVATION_STATE_DISABLE_SLEEPING,
+                              physicsClientId=c)
+            # Rods collide with the plate only (group 2, mask 1; plate is group 1).
+            pb.setCollisionFilterGroupMask(b, -1, 2, 1, physicsClientId=c)
+            self.rods.append(b)
+        pb.setCollisionFilterGroupMask(self.plate, -1, 1, 2, physicsClientId=c)
+        self._index = {b: i for i, b in enumerate(self.rods)}
+        # body frame: pybullet's base pose is the inertial (com) frame
+        self._com_body_m = rod.com_body_m()
+
+    # ------------------------------------------------------------------ drive
+    def _set_gravity(self, t_s: float) -> None:
+        gz = plate_gravity_m_s2(t_s, self.gamma, self.frequency_hz) * self.s
+        pb.setGravity(0.0, 0.0, float(gz), physicsClientId=self.cid)
+
+    def step(self) -> None:
+        """Advance one time step; gravity is evaluated at the middle of the step."""
+        dt = self.settings.time_step_s
+        self._set_gravity(self.t_s + 0.5 * dt)
+        pb.stepSimulation(physicsClientId=self.cid)
+        self.n_steps += 1
+        self.t_s = self.n_steps * dt
+
+    # ------------------------------------------------------------------ state
+    def com_pose(self, i: int) -> tuple[np.ndarray, np.ndarray]:
+        """(centre of mass [m] shape (3,), quaternion (x,y,z,w)) of rod i, plate frame."""
+        p, q = pb.getBasePositionAndOrientation(self.rods[i], physicsClientId=self.cid)
+        return np.asarray(p) / self.s, np.asarray(q)
+
+    def velocity(self, i: int) -> tuple[np.ndarray, np.ndarray]:
+        """(com velocity [m/s], angular velocity [rad/s]) of rod i."""
+        v, w = pb.getBaseVelocity(self.rods[i], physicsClientId=self.cid)
+        return np.asarray(v) / self.s, np.asarray(w)
+
+    def set_velocity(self, i: int, v_m_s, w_rad_s) -> None:
+        pb.resetBaseVelocity(self.rods[i], list(np.asarray(v_m_s, float) * self.s),
+                             list(w_rad_s), physicsClientId=self.cid)
+
+    def contacts(self):
+        """Touching rod-plate contacts after the last step.
+
+        Returns a list of (rod index, point on rod [m] shape (3,), signed distance
+        [m], normal impulse-derived force [N]) for points with positive normal
+        force or negative distance.
+        """
+        out = []
+        for cp in pb.getContactPoints(physicsClientId=self.cid):
+            a, b = cp[1], cp[2]
+            if a == self.plate:
+                i = self._index.get(b)
+                pos = cp[6]
+            else:
+                i = self._index.get(a)
+                pos = cp[5]
+            if i is None:
+                continue
+            dist, fn = cp[8] / self.s, cp[9] / self.s
+            if fn > 0.0 or dist < 0.0:
+                out.append((i, np.asarray(pos) / self.s, dist, fn))
+        return out
+
+    def dynamics_info(self, i: int) -> dict:
+        """Mass [kg], inertia diagonal [kg m^2], inertial frame position [m], friction,
+        restitution of rod i as pybullet holds them (combined with the plate's 1)."""
+        d = pb.getDynamicsInfo(self.rods[i], -1, physicsClientId=self.cid)
+        return {"mass_kg": d[0], "lateral_friction": d[1],
+                "inertia_kg_m2": np.asarray(d[2]) / self.s**2,
+                "inertial_position_m": np.asarray(d[3]) / self.s,
+                "inertial_orientation": np.asarray(d[4]), "restitution": d[5],
+                "rolling_friction_m": d[6] / self.s, "spinning_friction_m": d[7] / self.s}
+
+    def close(self) -> None:
+        if self.cid is not None and pb.isConnected(self.cid):
+            pb.disconnect(self.cid)
+        self.cid = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+def pybullet_version() -> str:
+    try:
+        from importlib.metadata import version
+        return version("pybullet")
+    except Exception:  # pragma: no cover
+        return "unknown"

@@ -1,0 +1,106 @@
+"""HDF5 files of bouncing3d runs (one run or a whole sweep, same layout).
+
+Layout (schema ``polarrods.bouncing3d`` version 1)::
+
+    /                 attrs: schema, schema_version, kind, versions (JSON), created
+    /config           attrs: config (JSON of the sweep or run configuration)
+    /runs/<name>      one group per (gamma, seed); attrs gamma, seed,
+                      heading0_rad, max_penetration_m, wall_s, complete
+        t_s (F,)  com_m (F, 3)  quat (F, 4)            track, plate frame, SI
+        impact_t_s, impact_phase_rad, impact_end, impact_flight_s (I,)
+        liftoff_t_s (L,)
+
+A group is marked complete only after all its datasets are written, and the
+file is flushed after each group, so an interrupted sweep keeps every run
+finished before the interruption; readers skip incomplete groups.
+"""
+from __future__ import annotations
+
+import json
+import os
+import time
+from importlib.metadata import version, PackageNotFoundError
+
+import h5py
+import numpy as np
+
+SCHEMA, SCHEMA_VERSION = "polarrods.bouncing3d", 1
+DATASETS = ("t_s", "com_m", "quat", "impact_t_s", "impact_phase_rad", "impact_end",
+            "impact_flight_s", "liftoff_t_s")
+
+
+def versions() -> dict:
+    out = {}
+    for pkg in ("polarrods", "pybullet", "numpy", "scipy", "h5py"):
+        try:
+            out[pkg] = version(pkg)
+        except PackageNotFoundError:
+            out[pkg] = "unknown"
+    return out
+
+
+def run_name(gamma: float, seed: int) -> str:
+    return f"gamma_{gamma:.4f}_seed_{seed}"
+
+
+def create(path: str, kind: str, config: dict, overwrite: bool = False) -> None:
+    """Create an empty file with the header; refuses to replace an existing
+    file unless ``overwrite``."""
+    if os.path.exists(path) and not overwrite:
+        raise FileExistsError(f"output {path} exists; pass --overwrite to replace it")
+    with h5py.File(path, "w") as f:
+        f.attrs["schema"] = SCHEMA
+        f.attrs["schema_version"] = SCHEMA_VERSION
+        f.attrs["kind"] = kind
+        f.attrs["versions"] = json.dumps(versions())
+        f.attrs["created"] = time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
+        f.create_group("config").attrs["config"] = json.dumps(config)
+        f.create_group("runs")
+
+
+def append_run(path: str, gamma: float, result) -> None:
+    """Write one :class:`bouncing3d.run.RunResult` into the file and flush."""
+    with h5py.File(path, "a") as f:
+        name = run_name(gamma, result.seed)
+        if name in f["runs"]:
+            del f["runs"][name]
+        g = f["runs"].create_group(name)
+        g.attrs.update(gamma=float(gamma), seed=int(result.seed),
+                       heading0_rad=float(result.heading0_rad),
+                       max_penetration_m=float(result.max_penetration_m),
+                       wall_s=float(result.wall_s), complete=False)
+        for k in DATASETS:
+            g.create_dataset(k, data=np.asarray(getattr(result, k)), compression="gzip"
+                             if np.asarray(getattr(result, k)).size > 1000 else None)
+        g.attrs["complete"] = True
+        f.flush()
+
+
+def completed(path: str) -> set:
+    """Names of the complete run groups in a file (empty set if no file)."""
+    if not os.path.exists(path):
+        return set()
+    with h5py.File(path, "r") as f:
+        return {n for n, g in f["runs"].items() if g.attrs.get("complete", False)}
+
+
+def read(path: str) -> tuple[dict, dict]:
+    """(config dict, {gamma: [run dict, ...]}) of the complete runs in a file,
+    seeds in increasing order."""
+    if not os.path.exists(path):
+        raise FileNotFoundError(f"no such file: {path}")
+    with h5py.File(path, "r") as f:
+        if f.attrs.get("schema") != SCHEMA:
+            raise ValueError(f"{path} is not a bouncing3d file (schema {f.attrs.get('schema')!r})")
+        config = json.loads(f["config"].attrs["config"])
+        runs: dict = {}
+        for name, g in f["runs"].items():
+            if not g.attrs.get("complete", False):
+                continue
+            r = {k: g[k][()] for k in DATASETS}
+            r.update({k: g.attrs[k] for k in ("gamma", "seed", "heading0_rad",
+                                              "max_penetration_m", "wall_s")})
+            runs.setdefault(float(r["gamma"]), []).append(r)
+    for v in runs.values():
+        v.sort(key=lambda r: r["seed"])
+    return config, runs

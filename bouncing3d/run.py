@@ -1,0 +1,258 @@
+"""One simulation (one Gamma, one or several seeds) and the drop test.
+
+Each seed is one rod.  Several rods can share a world: they collide only with
+the plate, never with each other, so each rod's motion is that of a lone rod
+(tested in tests/test_bouncing3d_engine.py).  Everything here is SI and in the
+plate frame (the plate's top face is z = 0); lab heights are z + A sin(w t).
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field, asdict
+
+import numpy as np
+
+from .engine import EngineSettings, PlateWorld, G_M_S2
+from .rod import Rod
+from .stats import rod_axis
+
+FREQUENCY_HZ = 75.0
+END_LIGHT, END_HEAVY, END_BOTH = 1, -1, 0
+
+
+@dataclass(frozen=True)
+class RunConfig:
+    """One world: rods with the given seeds on a plate shaken at ``gamma``.
+
+    gamma : Gamma = A w^2 / g, in [0, 10].
+    duration_s : simulated time [s].
+    seeds : one rod per seed; the seed fixes the rod's initial heading.
+    frequency_hz : plate frequency [Hz].
+    frame_rate_hz : track sampling rate [frames/s] (a divisor of 1/time_step).
+    heading_rad : if given, the initial heading of every rod (overrides seeds).
+    tilt_rad : largest initial tilt of the axis [rad]; each seed draws a tilt
+        uniform in [-tilt_rad, tilt_rad] (positive: light end up), the rod
+        resting on the rim of its lower end.
+    spacing_m : distance between rods' starting points [m].
+    """
+
+    gamma: float
+    duration_s: float
+    seeds: tuple = (0,)
+    frequency_hz: float = FREQUENCY_HZ
+    frame_rate_hz: float = 200.0
+    heading_rad: float | None = None
+    tilt_rad: float = 0.0
+    spacing_m: float = 1.0
+    rod: Rod = field(default_factory=Rod)
+    settings: EngineSettings = field(default_factory=EngineSettings)
+
+    def __post_init__(self):
+        _check("gamma", self.gamma, 0.0, 10.0)
+        _check("duration_s", self.duration_s, 1e-3, 1e5)
+        _check("frequency_hz", self.frequency_hz, 1.0, 1e4)
+        _check("frame_rate_hz", self.frame_rate_hz, 1.0, 1.0 / self.settings.time_step_s)
+        _check("spacing_m", self.spacing_m, 0.0, 10.0)
+        _check("tilt_rad", self.tilt_rad, 0.0, 0.5)
+        if len(self.seeds) < 1:
+            raise ValueError("seeds must hold at least one seed")
+        for s in self.seeds:
+            if not (isinstance(s, (int, np.integer)) and 0 <= s < 2**63):
+                raise ValueError(f"seeds must be integers in [0, 2^63), got {s!r}")
+        ratio = 1.0 / (self.frame_rate_hz * self.settings.time_step_s)
+        if abs(ratio - round(ratio)) > 1e-6:
+            raise ValueError("frame_rate_hz must divide 1/time_step_s exactly, got "
+                             f"{self.frame_rate_hz} Hz with time step {self.settings.time_step_s} s")
+
+    @property
+    def amplitude_m(self) -> float:
+        """Plate amplitude A = Gamma g / w^2 [m]."""
+        return self.gamma * G_M_S2 / (2 * np.pi * self.frequency_hz) ** 2
+
+    def to_dict(self) -> dict:
+        d = asdict(self)
+        d["seeds"] = list(self.seeds)
+        return d
+
+
+@dataclass
+class RunResult:
+    """Output for one rod (seed).
+
+    t_s (F,), com_m (F, 3) centre of mass in the plate frame, quat (F, 4)
+    body orientation (x, y, z, w; body z axis points to the light end);
+    impact_t_s, impact_phase_rad, impact_end (+1 light, -1 heavy, 0 both),
+    impact_flight_s (free flight before the impact) all (I,); liftoff_t_s (L,);
+    max_penetration_m the deepest contact seen; wall_s the world's wall time.
+    """
+
+    seed: int
+    heading0_rad: float
+    t_s: np.ndarray
+    com_m: np.ndarray
+    quat: np.ndarray
+    impact_t_s: np.ndarray
+    impact_phase_rad: np.ndarray
+    impact_end: np.ndarray
+    impact_flight_s: np.ndarray
+    liftoff_t_s: np.ndarray
+    max_penetration_m: float
+    wall_s: float
+
+
+def _check(name, v, lo, hi):
+    if v is None or not (np.isfinite(v) and lo <= v <= hi):
+        raise ValueError(f"{name} must be in [{lo:g}, {hi:g}], got {v!r}")
+
+
+def heading_quaternion(heading_rad: float) -> np.ndarray:
+    """Quaternion (x,y,z,w) turning the body z axis to the horizontal direction
+    (cos h, sin h, 0): a quarter turn about y, then h about z."""
+    qy = np.array([0.0, np.sin(np.pi / 4), 0.0, np.cos(np.pi / 4)])
+    qz = np.array([0.0, 0.0, np.sin(heading_rad / 2), np.cos(heading_rad / 2)])
+    return quat_mul(qz, qy)
+
+
+def quat_mul(a, b):
+    """Hamilton product of (x,y,z,w) quaternions, shapes (..., 4)."""
+    ax, ay, az, aw = np.moveaxis(np.asarray(a, float), -1, 0)
+    bx, by, bz, bw = np.moveaxis(np.asarray(b, float), -1, 0)
+    return np.stack([aw * bx + ax * bw + ay * bz - az * by,
+                     aw * by - ax * bz + ay * bw + az * bx,
+                     aw * bz + ax * by - ay * bx + az * bw,
+                     aw * bw - ax * bx - ay * by - az * bz], axis=-1)
+
+
+def initial_heading(seed: int) -> float:
+    """Initial heading [rad] of the rod with this seed, uniform in [0, 2 pi)."""
+    return float(np.random.default_rng(seed).uniform(0.0, 2 * np.pi))
+
+
+def initial_tilt(seed: int, tilt_rad: float) -> float:
+    """Initial tilt [rad] of the rod with this seed, uniform in [-tilt_rad, tilt_rad]."""
+    rng = np.random.default_rng(seed)
+    rng.uniform()
+    return float(rng.uniform(-tilt_rad, tilt_rad))
+
+
+def initial_pose(rod: Rod, heading_rad: float, tilt_rad: float, x_m: float = 0.0):
+    """(geometric centre [m] (3,), quaternion (4,)) of a rod at rest on z = 0 with
+    this heading and tilt (light end raised by tilt_rad, lower rim on the plate)."""
+    qt = np.array([0.0, np.sin(tilt_rad / 2), 0.0, np.cos(tilt_rad / 2)])   # about y
+    q0 = quat_mul(qt, np.array([0.0, np.sin(np.pi / 4), 0.0, np.cos(np.pi / 4)]))
+    qz = np.array([0.0, 0.0, np.sin(heading_rad / 2), np.cos(heading_rad / 2)])
+    q = quat_mul(qz, q0)
+    a = abs(tilt_rad)
+    z = 0.5 * rod.length_m * np.sin(a) + rod.radius_m * np.cos(a)
+    if rod.shape == "capsule":
+        z = (0.5 * rod.length_m - rod.radius_m) * np.sin(a) + rod.radius_m
+    return np.array([x_m, 0.0, z]), q
+
+
+def simulate(config: RunConfig, progress=None) -> list[RunResult]:
+    """Run one world; returns one :class:`RunResult` per seed.
+
+    Each rod starts at rest lying on the plate (lowest line on z = 0).
+    Impacts are contact onsets (a touching step after at least one step
+    without contact); lift-offs are the reverse.  ``progress`` is called with
+    the simulated seconds done since the last call.
+    """
+    rod, st = config.rod, config.settings
+    n = len(config.seeds)
+    headings = [config.heading_rad if config.heading_rad is not None else initial_heading(s)
+                for s in config.seeds]
+    poses = [initial_pose(rod, h, initial_tilt(s, config.tilt_rad), k * config.spacing_m)
+             for k, (h, s) in enumerate(zip(headings, config.seeds))]
+    dt = st.time_step_s
+    n_steps = int(round(config.duration_s / dt))
+    every = int(round(1.0 / (config.frame_rate_hz * dt)))
+    n_frames = n_steps // every + 1
+    w = 2 * np.pi * config.frequency_hz
+    t_frames = np.arange(n_frames) * every * dt
+    com = np.empty((n, n_frames, 3))
+    quat = np.empty((n, n_frames, 4))
+    imp = [[] for _ in range(n)]
+    lift = [[] for _ in range(n)]
+    pen = np.zeros(n)
+    touching = np.ones(n, bool)           # released resting on the plate
+    last_contact_t = np.zeros(n)
+    t0 = time.perf_counter()
+    with PlateWorld(rod, poses, config.gamma, config.frequency_hz, st) as world:
+        for i in range(n):
+            com[i, 0], quat[i, 0] = world.com_pose(i)
+        f = 1
+        chunk = max(1, n_steps // 200)
+        for step in range(1, n_steps + 1):
+            world.step()
+            t = world.t_s
+            pts = world.contacts()
+            now = np.zeros(n, bool)
+            by_rod = {}
+            for i, pos, dist, fn in pts:
+                now[i] = True
+                by_rod.setdefault(i, []).append(pos)
+                if -dist > pen[i]:
+                    pen[i] = -dist
+            for i in np.flatnonzero(now & ~touching):
+                c, q = world.com_pose(i)
+                u = rod_axis(q)
+                centre = c - u * rod.com_body_m()[2]
+                s = (np.asarray(by_rod[i]) - centre) @ u
+                if np.all(s > 0):
+                    end = END_LIGHT
+                elif np.all(s < 0):
+                    end = END_HEAVY
+                else:
+                    end = END_BOTH
+                imp[i].append((t, (w * t) % (2 * np.pi), end, t - last_contact_t[i]))
+            for i in np.flatnonzero(~now & touching):
+                lift[i].append(t)
+            last_contact_t[now] = t
+            touching = now
+            if step % every == 0:
+                for i in range(n):
+                    com[i, f], quat[i, f] = world.com_pose(i)
+                f += 1
+            if progress is not None and step % chunk == 0:
+                progress(chunk * dt)
+    wall = time.perf_counter() - t0
+    if not np.all(np.isfinite(com)):
+        raise FloatingPointError("non-finite rod position in the simulation")
+    out = []
+    for i, s in enumerate(config.seeds):
+        a = np.array(imp[i], float).reshape(-1, 4)
+        out.append(RunResult(seed=int(s), heading0_rad=headings[i], t_s=t_frames,
+                             com_m=com[i], quat=quat[i], impact_t_s=a[:, 0],
+                             impact_phase_rad=a[:, 1], impact_end=a[:, 2].astype(np.int8),
+                             impact_flight_s=a[:, 3], liftoff_t_s=np.array(lift[i], float),
+                             max_penetration_m=float(pen[i]), wall_s=wall))
+    return out
+
+
+def drop_test(rod: Rod = Rod(), settings: EngineSettings = EngineSettings(),
+              height_m: float = 2e-3, duration_s: float = 0.05) -> dict:
+    """Drop the rod flat (axis horizontal, no spin) on a still plate from ``height_m``
+    (gap under its lowest line [m]) and measure the effective restitution
+    e = -v_after / v_before of the centre of mass at the first impact.
+
+    Returns dict with e_eff, v_before_m_s, v_after_m_s, max_penetration_m.
+    """
+    pose = ([0.0, 0.0, rod.radius_m + height_m], heading_quaternion(0.0))
+    pen, vz, touched = 0.0, [], []
+    with PlateWorld(rod, [pose], 0.0, FREQUENCY_HZ, settings) as world:
+        for _ in range(int(round(duration_s / settings.time_step_s))):
+            world.step()
+            pts = world.contacts()
+            for _, _, dist, _ in pts:
+                pen = max(pen, -dist)
+            vz.append(world.velocity(0)[0][2])
+            touched.append(bool(pts))
+    vz, touched = np.array(vz), np.array(touched)
+    k = int(np.argmax(touched))            # first touching step
+    if not touched.any():
+        raise RuntimeError("the rod never reached the plate in the drop test")
+    v_before = vz[k - 1]
+    j = k + int(np.argmax(~touched[k:]))   # first free step after the impact
+    v_after = vz[j]
+    return {"e_eff": float(-v_after / v_before), "v_before_m_s": float(v_before),
+            "v_after_m_s": float(v_after), "max_penetration_m": float(pen)}

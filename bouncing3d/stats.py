@@ -1,0 +1,165 @@
+"""Single-rod statistics from tracks (arrays in, numbers out; SI unless named).
+
+A track is t_s (F,), com_m (F, 3) and quat (F, 4) (x, y, z, w) with the body
+z axis toward the light end; frames equally spaced.  Displacements are
+horizontal and resolved along / across the rod's horizontal axis at the start
+of each interval (the paper's v tau cos(theta - phi), v tau sin(theta - phi));
+positive parallel = toward the light end, positive perpendicular = to the
+left of the axis (z up).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+RMS_TAU_S = 0.1        # interval of the rms speed
+MIN_FLIGHT_S = 1e-3    # an impact needs at least this much free flight before it
+
+
+def rod_axis(quat) -> np.ndarray:
+    """Body z axis in the world, shape (..., 3), from quaternions (..., 4)."""
+    x, y, z, w = np.moveaxis(np.asarray(quat, float), -1, 0)
+    return np.stack([2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)], axis=-1)
+
+
+def horizontal_axis(quat) -> np.ndarray:
+    """Unit horizontal projection of the rod axis, shape (F, 2)."""
+    u = rod_axis(quat)[..., :2]
+    return u / np.maximum(np.linalg.norm(u, axis=-1, keepdims=True), 1e-12)
+
+
+def heading(quat) -> np.ndarray:
+    """Unwrapped heading angle of the horizontal axis [rad], shape (F,)."""
+    u = horizontal_axis(quat)
+    return np.unwrap(np.arctan2(u[:, 1], u[:, 0]))
+
+
+def displacements(com_m, quat, lag: int):
+    """(parallel, perpendicular) horizontal displacements over ``lag`` frames [m],
+    each shape (F - lag,)."""
+    if lag < 1 or lag >= len(com_m):
+        raise ValueError(f"lag must be in [1, {len(com_m) - 1}] frames, got {lag}")
+    d = com_m[lag:, :2] - com_m[:-lag, :2]
+    u = horizontal_axis(quat[:-lag])
+    return (np.sum(d * u, axis=1), u[:, 0] * d[:, 1] - u[:, 1] * d[:, 0])
+
+
+def drift_velocity(t_s, com_m, quat):
+    """Mean (parallel, perpendicular) velocity [m/s] from frame-to-frame steps."""
+    dt = t_s[1] - t_s[0]
+    dpar, dperp = displacements(com_m, quat, 1)
+    return float(np.mean(dpar) / dt), float(np.mean(dperp) / dt)
+
+
+def rms_velocity(t_s, com_m, tau_s: float = RMS_TAU_S) -> float:
+    """rms horizontal speed over intervals tau_s [m/s]: sqrt(<|dr(tau)|^2>) / tau."""
+    lag = max(1, int(round(tau_s / (t_s[1] - t_s[0]))))
+    d = com_m[lag:, :2] - com_m[:-lag, :2]
+    return float(np.sqrt(np.mean(np.sum(d * d, axis=1))) / (lag * (t_s[1] - t_s[0])))
+
+
+def rotational_diffusion(t_s, quat, tau_min_s: float = 0.1, tau_max_s: float = 2.0) -> float:
+    """D_r [rad^2/s] from a least-squares fit through the origin of
+    <dphi^2>(tau) = 2 D_r tau over tau in [tau_min_s, min(tau_max_s, T/5)]."""
+    dt = t_s[1] - t_s[0]
+    phi = heading(quat)
+    t_max = min(tau_max_s, (t_s[-1] - t_s[0]) / 5)
+    lags = np.unique(np.round(np.geomspace(max(tau_min_s, dt), max(t_max, 2 * dt), 12)
+                              / dt).astype(int))
+    lags = lags[(lags >= 1) & (lags < len(phi))]
+    msd = np.array([np.mean((phi[k:] - phi[:-k]) ** 2) for k in lags])
+    tau = lags * dt
+    return float(np.sum(msd * tau) / np.sum(tau * tau) / 2.0)
+
+
+def impact_mask(flight_s, min_flight_s: float = MIN_FLIGHT_S) -> np.ndarray:
+    """Impacts that follow a free flight of at least min_flight_s (drops the
+    chatter of rebounds that last less than that)."""
+    return np.asarray(flight_s) >= min_flight_s
+
+
+def phase_spread(phase_rad) -> float:
+    """Circular spread 1 - |<exp(i phase)>| (0: one phase, 1: uniform); NaN if empty."""
+    p = np.asarray(phase_rad)
+    if p.size == 0:
+        return float("nan")
+    return float(1.0 - np.abs(np.mean(np.exp(1j * p))))
+
+
+def run_statistics(run: dict, frequency_hz: float, min_flight_s: float = MIN_FLIGHT_S) -> dict:
+    """Statistics of one rod.  ``run`` holds t_s, com_m, quat, impact_t_s,
+    impact_phase_rad, impact_flight_s (as written by bouncing3d.io)."""
+    t, com, q = run["t_s"], run["com_m"], run["quat"]
+    vpar, vperp = drift_velocity(t, com, q)
+    m = impact_mask(run["impact_flight_s"], min_flight_s)
+    cycles = (t[-1] - t[0]) * frequency_hz
+    n_imp = int(np.sum(m))
+    return {"v_parallel_m_s": vpar, "v_perpendicular_m_s": vperp,
+            "v_rms_m_s": rms_velocity(t, com),
+            "rotational_diffusion_rad2_s": rotational_diffusion(t, q),
+            "impacts_per_cycle": n_imp / cycles,
+            "impacts_per_cycle_all": len(m) / cycles,
+            "impact_phase_spread": phase_spread(np.asarray(run["impact_phase_rad"])[m]),
+            "duration_s": float(t[-1] - t[0])}
+
+
+def mean_sem(values):
+    """(mean, standard error of the mean) of a 1-D sample; sem NaN for one value."""
+    v = np.asarray(values, float)
+    v = v[np.isfinite(v)]
+    if v.size == 0:
+        return float("nan"), float("nan")
+    sem = float(np.std(v, ddof=1) / np.sqrt(v.size)) if v.size > 1 else float("nan")
+    return float(np.mean(v)), sem
+
+
+def summarize(runs_by_gamma: dict, frequency_hz: float, min_flight_s: float = MIN_FLIGHT_S) -> list:
+    """One dict per Gamma (sorted) from {gamma: [run dict, ...]} (one run per seed).
+
+    Velocities in mm/s with standard errors over seeds; cycles_between_impacts
+    is total cycles / total impacts (inf if none); impact_phase_spread pools
+    the impacts of all seeds.
+    """
+    out = []
+    for g in sorted(runs_by_gamma):
+        runs = runs_by_gamma[g]
+        st = [run_statistics(r, frequency_hz, min_flight_s) for r in runs]
+        row = {"gamma": float(g)}
+        for key, name in (("v_parallel_m_s", "v_parallel"),
+                          ("v_perpendicular_m_s", "v_perpendicular")):
+            m, s = mean_sem([x[key] for x in st])
+            row[f"{name}_mm_s"], row[f"{name}_sem_mm_s"] = 1e3 * m, 1e3 * s
+        m, s = mean_sem([x["v_rms_m_s"] for x in st])
+        row["v_rms_mm_s"], row["v_rms_sem_mm_s"] = 1e3 * m, 1e3 * s
+        m, s = mean_sem([x["rotational_diffusion_rad2_s"] for x in st])
+        row["rotational_diffusion_rad2_s"], row["rotational_diffusion_sem_rad2_s"] = m, s
+        ipc = float(np.mean([x["impacts_per_cycle"] for x in st]))
+        row["cycles_between_impacts"] = float(1.0 / ipc) if ipc > 0 else float("inf")
+        row["impacts_per_cycle"] = ipc
+        row["impacts_per_cycle_all"] = float(np.mean([x["impacts_per_cycle_all"] for x in st]))
+        ph = np.concatenate([np.asarray(r["impact_phase_rad"])[impact_mask(r["impact_flight_s"], min_flight_s)]
+                             for r in runs])
+        row["impact_phase_spread"] = phase_spread(ph)
+        row["n_seeds"] = len(runs)
+        row["duration_s"] = float(np.mean([x["duration_s"] for x in st]))
+        out.append(row)
+    return out
+
+
+def displacement_pdfs(runs, taus_s, bins_m):
+    """Normalised histograms of parallel and perpendicular displacements.
+
+    runs : list of run dicts; taus_s : intervals [s]; bins_m : bin edges [m].
+    Returns {tau: (pdf_parallel, pdf_perpendicular)} with densities in 1/m,
+    each shape (len(bins_m) - 1,).
+    """
+    out = {}
+    for tau in taus_s:
+        par, perp = [], []
+        for r in runs:
+            lag = int(round(tau / (r["t_s"][1] - r["t_s"][0])))
+            a, b = displacements(r["com_m"], r["quat"], lag)
+            par.append(a)
+            perp.append(b)
+        out[tau] = (np.histogram(np.concatenate(par), bins_m, density=True)[0],
+                    np.histogram(np.concatenate(perp), bins_m, density=True)[0])
+    return out

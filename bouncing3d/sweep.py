@@ -1,0 +1,88 @@
+"""Gamma x seed sweeps on any concurrent.futures.Executor.
+
+Work is split into worlds: one Gamma, up to ``rods_per_world`` seeds (rods
+in one world never touch each other, so this only saves time).  The default
+executor is a local process pool that starts a fresh process for every world,
+because some pybullet settings are process-wide.  Results are written to the
+HDF5 file as each world finishes, so an interrupted sweep keeps them.
+"""
+from __future__ import annotations
+
+import multiprocessing as mp
+import os
+import sys
+from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from dataclasses import replace
+
+from tqdm import tqdm
+
+from . import io
+from .run import RunConfig, simulate
+
+
+def parse_gammas(text: str) -> list[float]:
+    """'1.5:5:0.25' (start:stop:step, stop included) or '1,2,3' -> list of Gamma."""
+    try:
+        if ":" in text:
+            a, b, s = (float(x) for x in text.split(":"))
+            if s <= 0 or b < a:
+                raise ValueError
+            n = int(round((b - a) / s))
+            vals = [round(a + k * s, 10) for k in range(n + 1) if a + k * s <= b + 1e-9]
+        else:
+            vals = [float(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise ValueError(f"gammas must be 'start:stop:step' or a comma list, got {text!r}") from None
+    if not vals or any(not (0.0 <= g <= 10.0) for g in vals):
+        raise ValueError(f"gammas must lie in [0, 10], got {text!r}")
+    return vals
+
+
+def plan(base: RunConfig, gammas, seeds, rods_per_world: int) -> list[RunConfig]:
+    """One RunConfig per world."""
+    if rods_per_world < 1:
+        raise ValueError(f"rods_per_world must be >= 1, got {rods_per_world}")
+    seeds = list(seeds)
+    return [replace(base, gamma=float(g), seeds=tuple(seeds[i:i + rods_per_world]))
+            for g in gammas for i in range(0, len(seeds), rods_per_world)]
+
+
+def _work(config: RunConfig):
+    return config.gamma, simulate(config)
+
+
+def default_executor(workers: int | None = None) -> Executor:
+    workers = workers or os.cpu_count() or 1
+    kw = {"max_tasks_per_child": 1} if sys.version_info >= (3, 11) else {}
+    return ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn"), **kw)
+
+
+def run_sweep(path: str, base: RunConfig, gammas, seeds, rods_per_world: int = 4,
+              executor: Executor | None = None, overwrite: bool = False,
+              resume: bool = False, progress: bool | None = None) -> int:
+    """Run every (Gamma, seed) and write them into ``path``.  Returns the number
+    of worlds run.  ``resume`` skips runs already complete in an existing file."""
+    worlds = plan(base, gammas, seeds, rods_per_world)
+    config = {"kind": "sweep", "base": base.to_dict(), "gammas": list(map(float, gammas)),
+              "seeds": list(map(int, seeds)), "rods_per_world": rods_per_world}
+    if resume and os.path.exists(path):
+        done = io.completed(path)
+        worlds = [w for w in worlds
+                  if not all(io.run_name(w.gamma, s) in done for s in w.seeds)]
+    else:
+        io.create(path, "sweep", config, overwrite=overwrite)
+    own = executor is None
+    ex = default_executor() if own else executor
+    disable = (not sys.stderr.isatty()) if progress is None else (not progress)
+    try:
+        futs = [ex.submit(_work, w) for w in worlds]
+        with tqdm(total=len(futs), desc="worlds", unit="world", disable=disable) as bar:
+            for fut in as_completed(futs):
+                g, results = fut.result()
+                for r in results:
+                    io.append_run(path, g, r)
+                bar.update(1)
+    finally:
+        if own:
+            ex.shutdown(cancel_futures=True)
+    return len(worlds)
