@@ -65,28 +65,35 @@ def _check_rods(positions, theta, radius, aspect_ratio, method, center):
     return pos, theta, radius, aspect_ratio, point(center, "center")
 
 
+def _annulus_counts(r2, edges2):
+    """Number of squared radii ``r2`` in each half-open annulus [edges2[k], edges2[k + 1])."""
+    k = np.searchsorted(edges2, r2.ravel(), side="right") - 1
+    return np.bincount(k[(k >= 0) & (k < len(edges2) - 1)], minlength=len(edges2) - 1)
+
+
 def annulus_areas(positions, theta, edges, aspect_ratio, method="exact", resolution=0.1,
                   center=(0.0, 0.0)):
-    """Rod area (units d^2) inside each annulus between radii ``edges`` (units d), summed over frames.
+    """Rod area (units d^2) in each annulus edges[k] <= r < edges[k + 1] (radii in d), summed over frames.
 
     positions: (frames, N, 2) checked float array; theta: (frames, N) or None for ``"centre"``.
     Returns an array of shape (len(edges) - 1,).
     """
-    r_edges = np.asarray(edges, dtype=float)
-    total = np.zeros(len(r_edges) - 1)
-    if method == "centre":
-        r = np.hypot(*(positions - center).reshape(-1, 2).T)
-        total += np.histogram(r, bins=r_edges)[0] * rod_area(aspect_ratio)
-        return total
-    body, weight = rod_sample_points(aspect_ratio, resolution)
+    edges2 = np.asarray(edges, dtype=float) ** 2
     rods = positions.reshape(-1, 2) - center
+    if method == "centre":
+        return _annulus_counts(np.sum(rods ** 2, axis=1), edges2) * rod_area(aspect_ratio)
+    body, weight = rod_sample_points(aspect_ratio, resolution)
+    body2 = np.sum(body ** 2, axis=1)
     angles = theta.reshape(-1)
+    total = np.zeros(len(edges2) - 1)
     chunk = max(1, _POINTS_PER_CHUNK // len(body))
     for start in range(0, len(rods), chunk):
+        x, y = rods[start:start + chunk].T
         c, s = np.cos(angles[start:start + chunk]), np.sin(angles[start:start + chunk])
-        x = rods[start:start + chunk, 0, None] + c[:, None] * body[:, 0] - s[:, None] * body[:, 1]
-        y = rods[start:start + chunk, 1, None] + s[:, None] * body[:, 0] + c[:, None] * body[:, 1]
-        total += np.histogram(np.hypot(x, y).ravel(), bins=r_edges)[0] * weight
+        # with u = (c, s), n = (-s, c): |r + b_x u + b_y n|^2 = |r|^2 + |b|^2 + 2 (b_x r.u + b_y r.n)
+        along, across = x * c + y * s, y * c - x * s
+        r2 = (x * x + y * y)[:, None] + body2 + 2.0 * (along[:, None] * body[:, 0] + across[:, None] * body[:, 1])
+        total += _annulus_counts(r2, edges2) * weight
     return total
 
 
