@@ -2,9 +2,16 @@
 import numpy as np
 
 
+def _float_array(array, name):
+    try:
+        return np.asarray(array, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a numeric array, got {type(array).__name__}") from None
+
+
 def frames_of_points(array, name):
     """Return ``array`` as a finite float array of shape (frames, N, 2); (N, 2) gains a frame axis."""
-    a = np.asarray(array, dtype=float)
+    a = _float_array(array, name)
     if a.ndim == 2:
         a = a[np.newaxis]
     if a.ndim != 3 or a.shape[2] != 2 or a.shape[0] < 1 or a.shape[1] < 1:
@@ -16,7 +23,7 @@ def frames_of_points(array, name):
 
 def matching_vectors(array, shape, name):
     """Return ``array`` as a finite float array of ``shape`` (frames, N, 2); (N, 2) gains a frame axis."""
-    a = np.asarray(array, dtype=float)
+    a = _float_array(array, name)
     if a.ndim == 2:
         a = a[np.newaxis]
     if a.shape != tuple(shape):
@@ -28,7 +35,7 @@ def matching_vectors(array, shape, name):
 
 def matching_angles(theta, shape, name="theta"):
     """Return ``theta`` as a finite float array of ``shape`` (frames, N); (N,) gains a frame axis."""
-    a = np.asarray(theta, dtype=float)
+    a = _float_array(theta, name)
     if a.ndim == 1:
         a = a[np.newaxis]
     if a.shape != tuple(shape):
@@ -38,24 +45,33 @@ def matching_angles(theta, shape, name="theta"):
     return a
 
 
-def positive(value, name):
-    """Return ``value`` as a float, requiring a finite value > 0."""
-    v = float(value)
-    if not (np.isfinite(v) and v > 0):
-        raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
+def positive(value, name, minimum=0.0):
+    """Return ``value`` as a float, requiring a finite number > 0, or >= ``minimum`` if that is > 0."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        v = np.nan
+    ok = np.isfinite(v) and (v >= minimum if minimum > 0 else v > 0)
+    if not ok:
+        bound = f">= {minimum}" if minimum > 0 else "> 0"
+        raise ValueError(f"{name} must be a finite number {bound}, got {value!r}")
     return v
 
 
 def positive_int(value, name, minimum=1):
     """Return ``value`` as an int, requiring an integer >= ``minimum``."""
-    if isinstance(value, bool) or int(value) != value or value < minimum:
+    try:
+        ok = not isinstance(value, bool) and int(value) == value and value >= minimum
+    except (TypeError, ValueError):
+        ok = False
+    if not ok:
         raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
     return int(value)
 
 
 def point(value, name):
     """Return ``value`` as a finite float array of shape (2,)."""
-    a = np.asarray(value, dtype=float)
+    a = _float_array(value, name)
     if a.shape != (2,) or not np.all(np.isfinite(a)):
         raise ValueError(f"{name} must be a finite (x, y) pair, got {value!r}")
     return a
@@ -63,7 +79,7 @@ def point(value, name):
 
 def increasing_edges(edges, name, low, high):
     """Return ``edges`` as a strictly increasing float array of >= 2 values in [low, high]."""
-    e = np.asarray(edges, dtype=float)
+    e = _float_array(edges, name)
     if e.ndim != 1 or e.size < 2 or not np.all(np.diff(e) > 0) or e[0] < low or e[-1] > high:
         raise ValueError(f"{name} must be >= 2 strictly increasing values in [{low}, {high}], got {edges!r}")
     return e

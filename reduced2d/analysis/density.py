@@ -58,11 +58,8 @@ def _check_rods(positions, theta, radius, aspect_ratio, method, center):
         theta = matching_angles(theta, pos.shape[:2])
     elif method == "exact":
         raise ValueError("theta is required for method='exact' (shape (frames, N) or (N,))")
-    radius = positive(radius, "radius")
-    aspect_ratio = float(aspect_ratio)
-    if not (np.isfinite(aspect_ratio) and aspect_ratio >= 1.0):
-        raise ValueError(f"aspect_ratio must be a finite number >= 1, got {aspect_ratio!r}")
-    return pos, theta, radius, aspect_ratio, point(center, "center")
+    return (pos, theta, positive(radius, "radius"), positive(aspect_ratio, "aspect_ratio", minimum=1.0),
+            point(center, "center"))
 
 
 def _annulus_counts(r2, edges2):
