@@ -5,7 +5,8 @@ angles theta (frames, N) in radians with u = (cos theta, sin theta) toward the l
 velocities like positions, the container radius R and the aspect ratio A_r = l/d. Nothing here
 imports the simulation engine, so the same code runs on tracked experimental data. Each
 analysis is an object whose ``compute(...)`` checks its inputs and returns ``self``; results
-are read-only properties.
+are read-only properties. :func:`collective_summary` runs them all on one trajectory and
+returns strict-JSON-able numbers.
 """
 from .alignment import VelocityOrientationAngle
 from .correlation import VelocityCorrelation
