@@ -187,7 +187,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--first-seed", type=int, default=0)
     s.add_argument("--duration", type=float, default=60.0, help="simulated seconds per run")
     s.add_argument("--out", required=True)
-    s.add_argument("--rods-per-world", type=int, default=4)
+    s.add_argument("--rods-per-world", type=int, default=8)
     s.add_argument("--workers", type=int, default=None, help="local processes (default: cores)")
     s.add_argument("--scheduler", default=None, help="dask.distributed scheduler address")
     s.add_argument("--overwrite", action="store_true")

@@ -101,10 +101,13 @@ class PlateWorld:
         (x, y, z, w) shape (4,)) in the plate frame, one per rod.
     gamma, frequency_hz : plate drive.
     settings : numerical settings.
+    flips : per rod, whether its collision shape is built turned end for end
+        (the same geometry; it only changes which end Bullet's cylinder support
+        function picks when the axis is exactly horizontal).  Default: none.
     """
 
     def __init__(self, rod: Rod, poses, gamma: float, frequency_hz: float,
-                 settings: EngineSettings = EngineSettings()):
+                 settings: EngineSettings = EngineSettings(), flips=None):
         self.rod, self.gamma, self.frequency_hz, self.settings = rod, gamma, frequency_hz, settings
         self.s = float(settings.length_scale)
         self.t_s = 0.0
@@ -145,10 +148,33 @@ class PlateWorld:
                           rollingFriction=0.0, spinningFriction=0.0,
                           contactProcessingThreshold=0.0, physicsClientId=c)
 
+        flips = [False] * len(poses) if flips is None else list(flips)
+        if len(flips) != len(poses):
+            raise ValueError(f"flips must have one entry per rod ({len(poses)}), got {len(flips)}")
+        shapes = {f: self._rod_shape(rod, settings, f) for f in set(flips)}
+        com = rod.com_body_m() * s
+        self.rods = []
+        for (pos_m, quat), f in zip(poses, flips):
+            shape = shapes[f]
+            b = pb.createMultiBody(baseMass=rod.mass_kg, baseCollisionShapeIndex=shape,
+                                   basePosition=list(np.asarray(pos_m, float) * s),
+                                   baseOrientation=list(quat),
+                                   baseInertialFramePosition=list(com),
+                                   baseInertialFrameOrientation=[0, 0, 0, 1],
+                                   useMaximalCoordinates=bool(settings.maximal_coordinates),
+                                   physicsClientId=c)
+            self._setup_rod(b)
+        pb.setCollisionFilterGroupMask(self.plate, -1, 1, 2, physicsClientId=c)
+        self._index = {b: i for i, b in enumerate(self.rods)}
+
+    def _rod_shape(self, rod, settings, flipped: bool) -> int:
+        c, s = self.cid, self.s
         R, L = rod.radius_m * s, rod.length_m * s
         nseg = int(settings.rod_segments)
+        flip = [1.0, 0.0, 0.0, 0.0] if flipped else [0.0, 0.0, 0.0, 1.0]
         if rod.shape == "cylinder" and nseg == 1:
             shape = pb.createCollisionShape(pb.GEOM_CYLINDER, radius=R, height=L,
+                                            collisionFrameOrientation=flip,
                                             physicsClientId=c)
         elif rod.shape == "cylinder":
             # the same cylinder as nseg coaxial slices: each slice makes its own
@@ -160,36 +186,28 @@ class PlateWorld:
                 collisionFramePositions=[[0, 0, z] for z in zs], physicsClientId=c)
         else:  # capsule of overall length l: straight part l - d
             shape = pb.createCollisionShape(pb.GEOM_CAPSULE, radius=R, height=L - 2 * R,
+                                            collisionFrameOrientation=flip,
                                             physicsClientId=c)
+        return shape
+
+    def _setup_rod(self, b: int) -> None:
+        """Mass, inertia, materials and settings of one rod, all set explicitly."""
+        c, s, rod, settings = self.cid, self.s, self.rod, self.settings
         inertia = rod.inertia_kg_m2() * s * s
-        com = rod.com_body_m() * s
-        self.rods = []
-        for pos_m, quat in poses:
-            b = pb.createMultiBody(baseMass=rod.mass_kg, baseCollisionShapeIndex=shape,
-                                   basePosition=list(np.asarray(pos_m, float) * s),
-                                   baseOrientation=list(quat),
-                                   baseInertialFramePosition=list(com),
-                                   baseInertialFrameOrientation=[0, 0, 0, 1],
-                                   useMaximalCoordinates=bool(settings.maximal_coordinates),
-                                   physicsClientId=c)
-            pb.changeDynamics(b, -1, mass=rod.mass_kg, localInertiaDiagonal=list(inertia),
-                              lateralFriction=rod.lateral_friction,
-                              restitution=rod.restitution,
-                              rollingFriction=rod.rolling_friction_m * s,
-                              spinningFriction=rod.spinning_friction_m * s,
-                              linearDamping=0.0, angularDamping=0.0,
-                              contactProcessingThreshold=0.0,
-                              collisionMargin=settings.collision_margin_m * s,
-                              ccdSweptSphereRadius=0.0,
-                              activationState=pb.ACTIVATION_STATE_DISABLE_SLEEPING,
-                              physicsClientId=c)
-            # Rods collide with the plate only (group 2, mask 1; plate is group 1).
-            pb.setCollisionFilterGroupMask(b, -1, 2, 1, physicsClientId=c)
-            self.rods.append(b)
-        pb.setCollisionFilterGroupMask(self.plate, -1, 1, 2, physicsClientId=c)
-        self._index = {b: i for i, b in enumerate(self.rods)}
-        # body frame: pybullet's base pose is the inertial (com) frame
-        self._com_body_m = rod.com_body_m()
+        pb.changeDynamics(b, -1, mass=rod.mass_kg, localInertiaDiagonal=list(inertia),
+                          lateralFriction=rod.lateral_friction,
+                          restitution=rod.restitution,
+                          rollingFriction=rod.rolling_friction_m * s,
+                          spinningFriction=rod.spinning_friction_m * s,
+                          linearDamping=0.0, angularDamping=0.0,
+                          contactProcessingThreshold=0.0,
+                          collisionMargin=settings.collision_margin_m * s,
+                          ccdSweptSphereRadius=0.0,
+                          activationState=pb.ACTIVATION_STATE_DISABLE_SLEEPING,
+                          physicsClientId=c)
+        # Rods collide with the plate only (group 2, mask 1; plate is group 1).
+        pb.setCollisionFilterGroupMask(b, -1, 2, 1, physicsClientId=c)
+        self.rods.append(b)
 
     # ------------------------------------------------------------------ drive
     def _set_gravity(self, t_s: float) -> None:
@@ -223,8 +241,10 @@ class PlateWorld:
         """Touching rod-plate contacts after the last step.
 
         Returns a list of (rod index, point on rod [m] shape (3,), signed distance
-        [m], normal impulse-derived force [N]) for points with positive normal
-        force or negative distance.
+        [m], normal force [N]) for the points that carried a normal force in the
+        last step.  (A point's distance is no test of touching: without
+        position correction a resting rod keeps the few-micrometre overlap of
+        its landing until it lifts off.)
         """
         out = []
         for cp in pb.getContactPoints(physicsClientId=self.cid):
@@ -238,7 +258,7 @@ class PlateWorld:
             if i is None:
                 continue
             dist, fn = cp[8] / self.s, cp[9] / self.s
-            if fn > 0.0 or dist < 0.0:
+            if fn > 0.0:
                 out.append((i, np.asarray(pos) / self.s, dist, fn))
         return out
 

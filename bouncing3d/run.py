@@ -33,6 +33,11 @@ class RunConfig:
     tilt_rad : largest initial tilt of the axis [rad]; each seed draws a tilt
         uniform in [-tilt_rad, tilt_rad] (positive: light end up), the rod
         resting on the rim of its lower end.
+    tie_break : which way each rod's collision cylinder is built: "alternate"
+        (turned for odd seeds), "plus" or "minus".  Bullet's cylinder support function
+        picks the +z end when the axis is exactly horizontal, which alone gives
+        a symmetric rod a drift of ~0.4 mm/s toward body +z at Gamma = 3; with
+        "alternate" that bias averages out over seeds (docs/bouncing3d.md).
     spacing_m : distance between rods' starting points [m].
     """
 
@@ -43,6 +48,7 @@ class RunConfig:
     frame_rate_hz: float = 200.0
     heading_rad: float | None = None
     tilt_rad: float = 0.0
+    tie_break: str = "alternate"
     spacing_m: float = 1.0
     rod: Rod = field(default_factory=Rod)
     settings: EngineSettings = field(default_factory=EngineSettings)
@@ -54,6 +60,8 @@ class RunConfig:
         _check("frame_rate_hz", self.frame_rate_hz, 1.0, 1.0 / self.settings.time_step_s)
         _check("spacing_m", self.spacing_m, 0.0, 10.0)
         _check("tilt_rad", self.tilt_rad, 0.0, 0.5)
+        if self.tie_break not in ("alternate", "plus", "minus"):
+            raise ValueError(f"tie_break must be 'alternate', 'plus' or 'minus', got {self.tie_break!r}")
         if len(self.seeds) < 1:
             raise ValueError("seeds must hold at least one seed")
         for s in self.seeds:
@@ -128,6 +136,13 @@ def initial_heading(seed: int) -> float:
     return float(np.random.default_rng(seed).uniform(0.0, 2 * np.pi))
 
 
+def shape_flipped(seed: int, tie_break: str) -> bool:
+    """Whether the rod with this seed gets its collision shape turned end for end."""
+    if tie_break == "alternate":
+        return seed % 2 == 1
+    return tie_break == "minus"
+
+
 def initial_tilt(seed: int, tilt_rad: float) -> float:
     """Initial tilt [rad] of the rod with this seed, uniform in [-tilt_rad, tilt_rad]."""
     rng = np.random.default_rng(seed)
@@ -153,8 +168,12 @@ def simulate(config: RunConfig, progress=None) -> list[RunResult]:
     """Run one world; returns one :class:`RunResult` per seed.
 
     Each rod starts at rest lying on the plate (lowest line on z = 0).
-    Impacts are contact onsets (a touching step after at least one step
-    without contact); lift-offs are the reverse.  ``progress`` is called with
+    A rod touches the plate in a step when a contact point carried a normal
+    force; impacts are the onsets of touching (after at least one step
+    without), timed at the end of the step, with the free flight before them;
+    lift-offs are the reverse.  Which end touched: the contact points' axial
+    coordinates from the geometric centre are all > 0 (light), all < 0
+    (heavy) or mixed (both).  ``progress`` is called with
     the simulated seconds done since the last call.
     """
     rod, st = config.rod, config.settings
@@ -171,13 +190,16 @@ def simulate(config: RunConfig, progress=None) -> list[RunResult]:
     t_frames = np.arange(n_frames) * every * dt
     com = np.empty((n, n_frames, 3))
     quat = np.empty((n, n_frames, 4))
+    flips = [shape_flipped(s, config.tie_break) for s in config.seeds]
     imp = [[] for _ in range(n)]
     lift = [[] for _ in range(n)]
-    pen = np.zeros(n)
-    touching = np.ones(n, bool)           # released resting on the plate
-    last_contact_t = np.zeros(n)
+    pen = [0.0] * n
+    touching = set(range(n))          # released resting on the plate
+    last_contact_t = [0.0] * n
+    two_pi = 2 * np.pi
+    zc = rod.com_body_m()[2]
     t0 = time.perf_counter()
-    with PlateWorld(rod, poses, config.gamma, config.frequency_hz, st) as world:
+    with PlateWorld(rod, poses, config.gamma, config.frequency_hz, st, flips) as world:
         for i in range(n):
             com[i, 0], quat[i, 0] = world.com_pose(i)
         f = 1
@@ -185,30 +207,23 @@ def simulate(config: RunConfig, progress=None) -> list[RunResult]:
         for step in range(1, n_steps + 1):
             world.step()
             t = world.t_s
-            pts = world.contacts()
-            now = np.zeros(n, bool)
             by_rod = {}
-            for i, pos, dist, fn in pts:
-                now[i] = True
+            for i, pos, dist, fn in world.contacts():
                 by_rod.setdefault(i, []).append(pos)
                 if -dist > pen[i]:
                     pen[i] = -dist
-            for i in np.flatnonzero(now & ~touching):
-                c, q = world.com_pose(i)
-                u = rod_axis(q)
-                centre = c - u * rod.com_body_m()[2]
-                s = (np.asarray(by_rod[i]) - centre) @ u
-                if np.all(s > 0):
-                    end = END_LIGHT
-                elif np.all(s < 0):
-                    end = END_HEAVY
-                else:
-                    end = END_BOTH
-                imp[i].append((t, (w * t) % (2 * np.pi), end, t - last_contact_t[i]))
-            for i in np.flatnonzero(~now & touching):
-                lift[i].append(t)
-            last_contact_t[now] = t
-            touching = now
+            if by_rod.keys() != touching:
+                now = set(by_rod)
+                for i in now - touching:
+                    c, q = world.com_pose(i)
+                    u = rod_axis(q)
+                    s = (np.asarray(by_rod[i]) - (c - u * zc)) @ u
+                    end = END_LIGHT if np.all(s > 0) else END_HEAVY if np.all(s < 0) else END_BOTH
+                    imp[i].append((t, (w * t) % two_pi, end, t - last_contact_t[i]))
+                for i in touching - now:
+                    lift[i].append(t)
+                    last_contact_t[i] = t - dt
+                touching = now
             if step % every == 0:
                 for i in range(n):
                     com[i, f], quat[i, f] = world.com_pose(i)

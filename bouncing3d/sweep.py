@@ -57,7 +57,7 @@ def default_executor(workers: int | None = None) -> Executor:
     return ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn"), **kw)
 
 
-def run_sweep(path: str, base: RunConfig, gammas, seeds, rods_per_world: int = 4,
+def run_sweep(path: str, base: RunConfig, gammas, seeds, rods_per_world: int = 8,
               executor: Executor | None = None, overwrite: bool = False,
               resume: bool = False, progress: bool | None = None) -> int:
     """Run every (Gamma, seed) and write them into ``path``.  Returns the number
