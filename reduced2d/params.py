@@ -102,8 +102,10 @@ class ModelParams:
         _check("drive_mean", self.drive_mean, lo=0.0, lo_open=False)
         for name in ("drive_variance", "perpendicular_variance", "torque_variance"):
             _check(name, getattr(self, name), lo=0.0, lo_open=False)
-        for name in ("noise_time", "friction", "stiffness", "restitution_speed", "tangential_damping"):
+        for name in ("noise_time", "stiffness", "restitution_speed"):
             _check(name, getattr(self, name), lo=0.0)
+        for name in ("friction", "tangential_damping"):
+            _check(name, getattr(self, name), lo=0.0, lo_open=False)
         _check("restitution", self.restitution, lo=0.0, hi=1.0)
         _check("friction_coefficient", self.friction_coefficient, lo=0.0, lo_open=False)
         for name, default in (("friction_perpendicular", self.friction),
@@ -111,7 +113,7 @@ class ModelParams:
                               ("wall_stiffness", self.stiffness)):
             if getattr(self, name) is None:
                 object.__setattr__(self, name, float(default))
-            _check(name, getattr(self, name), lo=0.0)
+            _check(name, getattr(self, name), lo=0.0, lo_open=(name == "wall_stiffness"))
 
     @property
     def half_core(self):

@@ -55,7 +55,12 @@ class State:
 PLACEMENT_TOLERANCE = 1e-3
 
 
-def random_placement(model: ModelParams, rng: np.random.Generator, max_iterations=20000):
+#: Area fraction above which no random placement is attempted (aligned stadiums tile at most
+#: about 0.9 of the plane).
+MAX_AREA_FRACTION = 0.9
+
+
+def random_placement(model: ModelParams, rng: np.random.Generator, max_iterations=5000):
     """Centres (N, 2) and angles (N,) of N rods inside the wall, none overlapping.
 
     Rods are dropped uniformly at random (headings uniform) and their overlaps are then
@@ -63,6 +68,9 @@ def random_placement(model: ModelParams, rng: np.random.Generator, max_iteration
     jamming can be reached. Raises ParameterError when the packing cannot be reached.
     """
     n, h, radius = model.n_rods, model.half_core, model.radius
+    if model.area_fraction > MAX_AREA_FRACTION:
+        raise ParameterError(f"n_rods={n} gives area fraction {model.area_fraction:.3f} in radius "
+                             f"{radius}; at most {MAX_AREA_FRACTION} can be packed")
     reach = radius - 0.5 - h
     r = reach * np.sqrt(rng.uniform(0.0, 1.0, n))
     phi = rng.uniform(0.0, 2.0 * np.pi, n)

@@ -1,0 +1,49 @@
+"""Two rods colliding without drive or substrate friction: conservation laws and the
+restitution that the Hertz dashpot predicts."""
+import numpy as np
+import pytest
+
+from reduced2d import contact
+from helpers import make_state, momenta, simulate, undriven
+
+
+@pytest.mark.parametrize("mu", [0.0, 0.3, 1.0])
+def test_oblique_collision_conserves_momenta(mu):
+    model = undriven(friction_coefficient=mu)
+    # off-centre, oblique impact with spin: normal and tangential forces, torques
+    state = make_state(pos=[[-1.2, 0.3], [1.1, -0.2]], theta=[0.3, 2.0],
+                       vel=[[0.8, -0.05], [-0.6, 0.1]], omega=[0.5, -1.0])
+    p0, l0 = momenta(state, model.inertia)
+    sim = simulate(model, state, 1e-3, 4000)
+    p1, l1 = momenta(sim.state, model.inertia)
+    moved = np.abs(sim.state.vel - np.array([[0.8, -0.05], [-0.6, 0.1]])).max()
+    assert moved > 0.1, "the rods must actually collide"
+    assert np.abs(p1 - p0).max() < 1e-13
+    assert abs(l1 - l0) < 1e-12
+
+
+@pytest.mark.parametrize("speed", [0.05, 0.5])
+def test_head_on_restitution_matches_dashpot(speed):
+    model = undriven(restitution=0.5, restitution_speed=0.1, friction_coefficient=0.0)
+    # two collinear rods end to end, approaching at relative speed 2 * speed
+    state = make_state(pos=[[-1.3, 0.0], [1.3, 0.0]], theta=[0.0, np.pi],
+                       vel=[[speed, 0.0], [-speed, 0.0]])
+    dt = 2e-5
+    steps = int((0.6 / speed + 0.5) / dt)
+    sim = simulate(model, state, dt, steps)
+    e = -(sim.state.vel[0, 0] - sim.state.vel[1, 0]) / (2 * speed)
+    predicted = contact.restitution(model.damping, model.stiffness, 0.5, 2 * speed)
+    assert e == pytest.approx(predicted, rel=2e-3)
+    assert np.abs(sim.state.vel[:, 1]).max() < 1e-12 and np.abs(sim.state.omega).max() < 1e-12
+
+
+def test_restitution_parameter_holds_at_its_speed():
+    model = undriven(restitution=0.7, restitution_speed=0.2)
+    assert contact.restitution(model.damping, model.stiffness, 0.5, 0.2) == pytest.approx(0.7, abs=1e-6)
+
+
+def test_elastic_wall_reflects_rod():
+    model = undriven(radius=5.0)
+    state = make_state(pos=[[3.0, 0.0], [-3.0, 0.0]], theta=[0.0, 0.0], vel=[[0.3, 0.0], [0.0, 0.0]])
+    sim = simulate(model, state, 1e-4, int(6.0 / 1e-4))
+    assert sim.state.vel[0, 0] == pytest.approx(-0.3, rel=1e-3)

@@ -1,0 +1,96 @@
+"""Force laws: Hertz spring against its energy, the pair force and torque against finite
+differences of the pair energy, Coulomb cap, wall."""
+import math
+
+import numpy as np
+import pytest
+
+from reduced2d.kernels.forces import (coulomb_friction_magnitude, hertz_energy, hertz_normal_force,
+                                      rod_contact, wall_contact)
+from reduced2d.kernels.geometry import closest_points
+
+K = 1.0e4
+H = 0.5
+
+
+@pytest.mark.parametrize("overlap", [1e-4, 3e-3, 0.02, 0.1])
+def test_hertz_force_is_minus_energy_derivative(overlap):
+    eps = 1e-7 * overlap
+    numeric = (hertz_energy(overlap + eps, K) - hertz_energy(overlap - eps, K)) / (2 * eps)
+    assert hertz_normal_force(overlap, 0.0, K, 0.0) == pytest.approx(numeric, rel=1e-7)
+
+
+def test_dashpot_never_attracts():
+    assert hertz_normal_force(1e-3, -10.0, K, 200.0) == 0.0
+    assert hertz_normal_force(1e-3, 0.1, K, 200.0) > hertz_normal_force(1e-3, 0.0, K, 200.0)
+
+
+def test_coulomb_cap():
+    assert coulomb_friction_magnitude(1e-4, 1.0, 0.3, 20.0) == pytest.approx(2e-3)
+    assert coulomb_friction_magnitude(1.0, 1.0, 0.3, 20.0) == pytest.approx(0.3)
+
+
+def _pair_energy(xa, ya, ta, xb, yb, tb):
+    s, t = closest_points(xa, ya, math.cos(ta), math.sin(ta), H, xb, yb, math.cos(tb), math.sin(tb), H)
+    dx = xa + s * math.cos(ta) - xb - t * math.cos(tb)
+    dy = ya + s * math.sin(ta) - yb - t * math.sin(tb)
+    overlap = 1.0 - math.hypot(dx, dy)
+    return hertz_energy(overlap, K) if overlap > 0 else 0.0
+
+
+def _static_contact(xa, ya, ta, xb, yb, tb):
+    return rod_contact(xa, ya, math.cos(ta), math.sin(ta), 0.0, 0.0, 0.0,
+                       xb, yb, math.cos(tb), math.sin(tb), 0.0, 0.0, 0.0, H, K, 0.0, 0.3, 20.0)
+
+
+def _configs():
+    rng = np.random.default_rng(3)
+    out = []
+    while len(out) < 40:
+        cfg = (0.0, 0.0, rng.uniform(-np.pi, np.pi), *rng.uniform(-1.6, 1.6, 2), rng.uniform(-np.pi, np.pi))
+        e = _pair_energy(*cfg)
+        c = math.cos(cfg[2] - cfg[5])
+        # touching but axes apart (overlap < 0.3 d), not near-parallel
+        if hertz_energy(1e-4, K) < e < hertz_energy(0.3, K) and 1 - c * c > 1e-2:
+            out.append(cfg)
+    return out
+
+
+@pytest.mark.parametrize("cfg", _configs())
+def test_pair_force_and_torque_are_energy_gradients(cfg):
+    fx, fy, cx, cy = _static_contact(*cfg)
+    eps = 1e-7
+    grads = []
+    for k in (0, 1, 2):
+        hi = list(cfg); lo = list(cfg)
+        hi[k] += eps; lo[k] -= eps
+        grads.append((_pair_energy(*hi) - _pair_energy(*lo)) / (2 * eps))
+    torque = (cx - cfg[0]) * fy - (cy - cfg[1]) * fx
+    scale = math.hypot(fx, fy)
+    assert fx == pytest.approx(-grads[0], abs=1e-5 * scale)
+    assert fy == pytest.approx(-grads[1], abs=1e-5 * scale)
+    assert torque == pytest.approx(-grads[2], abs=1e-5 * scale)
+
+
+def test_pair_force_is_antisymmetric():
+    cfg = (0.1, -0.2, 0.4, 0.9, 0.3, 2.0)
+    fa = _static_contact(*cfg)
+    fb = _static_contact(*cfg[3:], *cfg[:3])
+    assert fa[0] == pytest.approx(-fb[0], rel=1e-12) and fa[1] == pytest.approx(-fb[1], rel=1e-12)
+
+
+def test_friction_opposes_slip():
+    # b slides past a along x; friction on a points along b's motion
+    fx, fy, _, _ = rod_contact(0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0,
+                               0.0, 0.95, 1.0, 0.0, 10.0, 0.0, 0.0, H, K, 0.0, 0.3, 20.0)
+    fn = hertz_normal_force(0.05, 0.0, K, 0.0)
+    assert fy == pytest.approx(-fn)
+    assert fx == pytest.approx(0.3 * fn)
+
+
+def test_wall_force_is_radial_hertz():
+    fx, fy = wall_contact(3.0, 4.0, 5.3, K)   # |p| = 5, overlap 0.2
+    assert math.hypot(fx, fy) == pytest.approx(K * 0.2 ** 1.5)
+    assert fx * 4.0 - fy * 3.0 == pytest.approx(0.0, abs=1e-9)
+    assert fx < 0 and fy < 0
+    assert wall_contact(3.0, 4.0, 5.6, K) == (0.0, 0.0)

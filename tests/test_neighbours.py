@@ -1,0 +1,106 @@
+"""Cell/Verlet lists against all pairs, thread independence, reproducibility."""
+import numba
+import numpy as np
+import pytest
+
+from reduced2d.kernels import integrate as kern
+from reduced2d.kernels.neighbours import cell_list, neighbour_list
+from reduced2d.params import ModelParams, RunParams
+from reduced2d.simulation import Simulation, coefficients
+from reduced2d.state import initial_state
+
+
+def _brute_pairs(pos, cutoff):
+    d = np.linalg.norm(pos[:, None] - pos[None], axis=-1)
+    np.fill_diagonal(d, np.inf)
+    return [set(np.flatnonzero(row < cutoff)) for row in d]
+
+
+def test_neighbour_list_equals_brute_force():
+    rng = np.random.default_rng(0)
+    pos = rng.uniform(-20, 20, (700, 2))
+    row_start, nbrs = neighbour_list(pos, 2.6, 21.0)
+    brute = _brute_pairs(pos, 2.6)
+    for i in range(len(pos)):
+        row = nbrs[row_start[i]:row_start[i + 1]]
+        assert list(row) == sorted(brute[i])
+
+
+def test_cell_list_is_a_partition():
+    rng = np.random.default_rng(1)
+    pos = rng.uniform(-5, 5, (300, 2))
+    cell_of, start, order = cell_list(pos, -5.0, 1.0, 10)
+    assert sorted(order) == list(range(300))
+    for k in range(100):
+        assert np.all(cell_of[order[start[k]:start[k + 1]]] == k)
+
+
+@pytest.fixture(scope="module")
+def dense():
+    """A driven, dense state (area fraction 0.6) with velocities and spins."""
+    model = ModelParams(n_rods=600, radius=24.0, drive_mean=1.0, drive_variance=1.0)
+    run = RunParams(dt=2e-3)
+    state = initial_state(model, seed=4)
+    sim = Simulation(model, run, state)
+    sim.run_to(1000)
+    return model, run, state
+
+
+def _accelerations(model, run, state, row_start, nbrs):
+    n = state.n
+    acc, alpha = np.empty((n, 2)), np.empty(n)
+    kern.accelerations(state.pos, state.vel, state.theta, state.omega, state.noise,
+                       coefficients(model, run), row_start, nbrs, True, acc, alpha)
+    return acc, alpha
+
+
+def test_verlet_forces_equal_all_pairs(dense):
+    model, run, state = dense
+    n = state.n
+    h = model.half_core
+    row_start, nbrs = neighbour_list(state.pos, 2 * h + 1 + run.skin, model.radius + h + 1)
+    all_start = np.arange(n + 1, dtype=np.int64) * (n - 1)
+    all_nbrs = np.array([j for i in range(n) for j in range(n) if j != i], dtype=np.int64)
+    acc_list, alpha_list = _accelerations(model, run, state, row_start, nbrs)
+    acc_all, alpha_all = _accelerations(model, run, state, all_start, all_nbrs)
+    assert np.abs(acc_list).max() > 1.0, "the state must have contacts"
+    assert np.abs(acc_list - acc_all).max() <= 1e-12
+    assert np.abs(alpha_list - alpha_all).max() <= 1e-12
+
+
+def _run(threads, steps=600):
+    model = ModelParams(n_rods=400, radius=20.5, drive_mean=1.0, drive_variance=1.0)
+    old = numba.get_num_threads()
+    numba.set_num_threads(threads)
+    try:
+        sim = Simulation(model, RunParams(dt=2e-3), initial_state(model, seed=9))
+        sim.run_to(steps)
+    finally:
+        numba.set_num_threads(old)
+    return sim.state
+
+
+@pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs two cores")
+def test_parallel_equals_serial_bit_for_bit():
+    one, two = _run(1), _run(2)
+    assert np.array_equal(one.pos, two.pos) and np.array_equal(one.theta, two.theta)
+    assert np.array_equal(one.vel, two.vel) and np.array_equal(one.omega, two.omega)
+
+
+def test_same_seed_same_run_other_seed_other_run():
+    a, b = _run(numba.get_num_threads()), _run(numba.get_num_threads())
+    assert np.array_equal(a.pos, b.pos) and np.array_equal(a.vel, b.vel)
+    model = ModelParams(n_rods=400, radius=20.5)
+    assert not np.array_equal(initial_state(model, 9).pos, initial_state(model, 10).pos)
+
+
+def test_chunking_does_not_change_the_run():
+    """Advancing in one go or in uneven chunks (Verlet rebuilds at other steps) is identical."""
+    model = ModelParams(n_rods=300, radius=17.5, drive_mean=1.0, drive_variance=1.0)
+    run = RunParams(dt=2e-3)
+    a = Simulation(model, run, initial_state(model, seed=2))
+    a.run_to(900)
+    b = Simulation(model, run, initial_state(model, seed=2))
+    for end in (7, 300, 301, 555, 900):
+        b.run_to(end)
+    assert np.array_equal(a.state.pos, b.state.pos) and np.array_equal(a.state.omega, b.state.omega)
