@@ -204,6 +204,10 @@ class PlateWorld:
                           collisionMargin=settings.collision_margin_m * s,
                           ccdSweptSphereRadius=0.0,
                           activationState=pb.ACTIVATION_STATE_DISABLE_SLEEPING,
+                          # btMultiBody clamps every coordinate velocity (the
+                          # base's linear velocity in internal units and its
+                          # angular velocity) to 100 by default
+                          maxJointVelocity=1e9,
                           physicsClientId=c)
         # Rods collide with the plate only (group 2, mask 1; plate is group 1).
         pb.setCollisionFilterGroupMask(b, -1, 2, 1, physicsClientId=c)

@@ -153,7 +153,7 @@ def initial_tilt(seed: int, tilt_rad: float) -> float:
 def initial_pose(rod: Rod, heading_rad: float, tilt_rad: float, x_m: float = 0.0):
     """(geometric centre [m] (3,), quaternion (4,)) of a rod at rest on z = 0 with
     this heading and tilt (light end raised by tilt_rad, lower rim on the plate)."""
-    qt = np.array([0.0, np.sin(tilt_rad / 2), 0.0, np.cos(tilt_rad / 2)])   # about y
+    qt = np.array([0.0, np.sin(-tilt_rad / 2), 0.0, np.cos(tilt_rad / 2)])  # about -y: +x up
     q0 = quat_mul(qt, np.array([0.0, np.sin(np.pi / 4), 0.0, np.cos(np.pi / 4)]))
     qz = np.array([0.0, 0.0, np.sin(heading_rad / 2), np.cos(heading_rad / 2)])
     q = quat_mul(qz, q0)

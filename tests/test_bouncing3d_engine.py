@@ -1,0 +1,95 @@
+"""The pybullet engine: what is set is what pybullet holds, the plate drive,
+contacts and restitution, and independence of the internal length scale."""
+import numpy as np
+import pytest
+
+from bouncing3d.engine import EngineSettings, PlateWorld, plate_gravity_m_s2, G_M_S2
+from bouncing3d.rod import Rod
+from bouncing3d.run import RunConfig, simulate, drop_test, heading_quaternion, initial_pose
+
+
+@pytest.mark.parametrize("scale", [1.0, 100.0])
+@pytest.mark.parametrize("rod", [Rod(), Rod(com_offset_fraction=0.0), Rod(shape="capsule")])
+def test_mass_inertia_and_materials_read_back(rod, scale):
+    st = EngineSettings(length_scale=scale)
+    with PlateWorld(rod, [initial_pose(rod, 0.4, 0.0)], 1.0, 75.0, st) as w:
+        info = w.dynamics_info(0)
+        assert info["mass_kg"] == pytest.approx(rod.mass_kg, rel=1e-12)
+        np.testing.assert_allclose(info["inertia_kg_m2"], rod.inertia_kg_m2(), rtol=1e-9)
+        np.testing.assert_allclose(info["inertial_position_m"], rod.com_body_m(), atol=1e-12)
+        np.testing.assert_allclose(info["inertial_orientation"], [0, 0, 0, 1], atol=1e-12)
+        assert info["lateral_friction"] == pytest.approx(rod.lateral_friction)
+        assert info["restitution"] == pytest.approx(rod.restitution)
+        assert info["rolling_friction_m"] == pytest.approx(rod.rolling_friction_m)
+        # the pose pybullet reports is the centre of mass
+        c, q = w.com_pose(0)
+        centre, _ = initial_pose(rod, 0.4, 0.0)
+        u = np.array([np.cos(0.4), np.sin(0.4), 0.0])
+        np.testing.assert_allclose(c, centre - rod.com_offset_m * u, atol=1e-12)
+
+
+def test_plate_frame_gravity_is_minus_g_minus_plate_acceleration():
+    gamma, f = 2.7, 75.0
+    w = 2 * np.pi * f
+    A = gamma * G_M_S2 / w**2
+    t = np.linspace(0, 0.05, 501)
+    h = 1e-6
+    zp = lambda x: A * np.sin(w * x)
+    acc = (zp(t + h) - 2 * zp(t) + zp(t - h)) / h**2        # finite difference
+    np.testing.assert_allclose(plate_gravity_m_s2(t, gamma, f), -G_M_S2 - acc, atol=1e-3)
+
+
+def test_flat_drop_restitution_of_a_line_contact():
+    """A flat rod whose contact is taken along its whole line at once keeps the
+    pair restitution 0.5 (without position correction adding velocity)."""
+    st = EngineSettings(rod_segments=4)
+    for e in (0.5, 0.8):
+        out = drop_test(Rod(restitution=e), st, height_m=2e-3)
+        # gravity acts during the ~3 contact steps: allow g*4*dt on 0.2 m/s
+        tol = 4 * G_M_S2 * st.time_step_s / abs(out["v_before_m_s"])
+        assert out["e_eff"] == pytest.approx(e, abs=tol)
+
+
+def test_drop_test_does_not_depend_on_the_internal_length_scale():
+    ref = drop_test(Rod(), EngineSettings(length_scale=100.0))
+    for scale in (300.0, 1000.0):
+        out = drop_test(Rod(), EngineSettings(length_scale=scale))
+        assert out["e_eff"] == pytest.approx(ref["e_eff"], rel=1e-6)
+        assert out["max_penetration_m"] == pytest.approx(ref["max_penetration_m"], rel=1e-4)
+
+
+def test_maximal_coordinates_give_the_same_drop():
+    a = drop_test(Rod(), EngineSettings(rod_segments=4))
+    b = drop_test(Rod(), EngineSettings(rod_segments=4, maximal_coordinates=True))
+    assert np.isfinite(b["e_eff"])
+    assert b["e_eff"] == pytest.approx(a["e_eff"], rel=1e-6)
+
+
+def test_rods_in_one_world_do_not_affect_each_other():
+    base = dict(gamma=3.0, duration_s=1.0, spacing_m=0.0)
+    alone = simulate(RunConfig(seeds=(5,), **base))[0]
+    together = simulate(RunConfig(seeds=(3, 5, 8), **base))[1]
+    assert together.seed == 5
+    assert len(alone.impact_t_s) > 20
+    np.testing.assert_allclose(together.com_m, alone.com_m, atol=1e-12)
+    np.testing.assert_array_equal(together.impact_t_s, alone.impact_t_s)
+
+
+def test_penetration_stays_below_two_percent_of_the_diameter():
+    rod = Rod()
+    for gamma in (0.8, 5.0):
+        for r in simulate(RunConfig(gamma=gamma, duration_s=2.0, seeds=(0, 1))):
+            assert r.max_penetration_m < 0.02 * rod.diameter_m
+            # never below the plate: the lowest point of the rod
+            assert np.all(r.com_m[:, 2] > rod.radius_m * 0.5)
+
+
+def test_bad_settings_are_refused_by_name():
+    with pytest.raises(ValueError, match="time_step_s"):
+        EngineSettings(time_step_s=0.0)
+    with pytest.raises(ValueError, match="plate_shape"):
+        EngineSettings(plate_shape="sphere")
+    with pytest.raises(ValueError, match="gamma"):
+        RunConfig(gamma=-1.0, duration_s=1.0)
+    with pytest.raises(ValueError, match="frame_rate_hz"):
+        RunConfig(gamma=1.0, duration_s=1.0, frame_rate_hz=3000.0)
