@@ -127,7 +127,7 @@ class PlateWorld:
             restitutionVelocityThreshold=settings.restitution_velocity_threshold_m_s * s,
             contactSlop=0.0, warmStartingFactor=0.0,
             erp=settings.erp, contactERP=settings.erp, frictionERP=settings.erp,
-            globalCFM=0.0, solverResidualThreshold=1e-12, enableConeFriction=0,
+            globalCFM=0.0, solverResidualThreshold=0.0, enableConeFriction=0,
             deterministicOverlappingPairs=1, allowedCcdPenetration=0.0,
             enableSAT=0, minimumSolverIslandSize=1, maxNumCmdPer1ms=0,
             constraintSolverType=pb.CONSTRAINT_SOLVER_LCP_SI,

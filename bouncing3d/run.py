@@ -194,7 +194,8 @@ def simulate(config: RunConfig, progress=None) -> list[RunResult]:
     imp = [[] for _ in range(n)]
     lift = [[] for _ in range(n)]
     pen = [0.0] * n
-    touching = set(range(n))          # released resting on the plate
+    touching = set()                  # released just touching; the first contact
+    settled = set()                   # is the release, not an impact
     last_contact_t = [0.0] * n
     two_pi = 2 * np.pi
     zc = rod.com_body_m()[2]
@@ -215,6 +216,9 @@ def simulate(config: RunConfig, progress=None) -> list[RunResult]:
             if by_rod.keys() != touching:
                 now = set(by_rod)
                 for i in now - touching:
+                    if i not in settled:
+                        settled.add(i)
+                        continue
                     c, q = world.com_pose(i)
                     u = rod_axis(q)
                     s = (np.asarray(by_rod[i]) - (c - u * zc)) @ u

@@ -51,9 +51,16 @@ def test_flat_drop_restitution_of_a_line_contact():
 
 
 def test_drop_test_does_not_depend_on_the_internal_length_scale():
-    ref = drop_test(Rod(), EngineSettings(length_scale=100.0))
-    for scale in (300.0, 1000.0):
-        out = drop_test(Rod(), EngineSettings(length_scale=scale))
+    """Deterministic and well conditioned (line contact): equal to 1e-6.  (A flat
+    landing of the one-shape cylinder is ill conditioned: which end Bullet
+    touches first depends on rounding; its scale test is statistical, in
+    test_bouncing3d_physics.py.)"""
+    ref = drop_test(Rod(), EngineSettings(length_scale=100.0, rod_segments=4), height_m=2e-2,
+                    duration_s=0.1)
+    assert ref["v_before_m_s"] < -0.6          # fast enough to have hit the old velocity clamp
+    for scale in (30.0, 300.0, 1000.0):
+        out = drop_test(Rod(), EngineSettings(length_scale=scale, rod_segments=4), height_m=2e-2,
+                        duration_s=0.1)
         assert out["e_eff"] == pytest.approx(ref["e_eff"], rel=1e-6)
         assert out["max_penetration_m"] == pytest.approx(ref["max_penetration_m"], rel=1e-4)
 
