@@ -1,0 +1,135 @@
+"""PNG figures: the paper's Fig. 1 (displacement PDFs), drift against Gamma,
+and a side view of the rod's two ends above the moving plate."""
+from __future__ import annotations
+
+import os
+from dataclasses import replace
+
+import matplotlib
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from .engine import G_M_S2  # noqa: E402
+from .stats import displacement_pdfs, summarize, rod_axis  # noqa: E402
+
+TAUS_S = (0.1, 0.2, 0.5, 1.0)
+
+
+def _save(fig, path, overwrite):
+    if os.path.exists(path) and not overwrite:
+        raise FileExistsError(f"output {path} exists; pass --overwrite to replace it")
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def nearest_gamma(runs, gamma):
+    return min(runs, key=lambda g: abs(g - gamma))
+
+
+def fig_displacement_pdfs(runs_at_gamma, gamma, path, taus_s=TAUS_S, overwrite=False):
+    """Fig. 1(a,b): PDFs of displacement parallel / perpendicular to the axis [mm]."""
+    t = runs_at_gamma[0]["t_s"]
+    taus = [x for x in taus_s if x < 0.5 * (t[-1] - t[0])]
+    from .stats import displacements
+    lag = int(round(max(taus) / (t[1] - t[0])))
+    dmax = 1e-4 + 1.1 * max(np.abs(np.concatenate(displacements(r["com_m"], r["quat"], lag))).max()
+                            for r in runs_at_gamma)
+    bins = np.linspace(-dmax, dmax, 121)
+    pdfs = displacement_pdfs(runs_at_gamma, taus, bins)
+    c = 0.5 * (bins[1:] + bins[:-1]) * 1e3
+    fig, ax = plt.subplots(1, 2, figsize=(9, 3.6), sharey=True)
+    for tau in taus:
+        par, perp = pdfs[tau]
+        ax[0].semilogy(c, par / 1e3, label=f"tau = {tau:g} s")
+        ax[1].semilogy(c, perp / 1e3, label=f"tau = {tau:g} s")
+    ax[0].set_xlabel("displacement parallel to axis [mm] (+ = light end)")
+    ax[1].set_xlabel("displacement perpendicular to axis [mm]")
+    ax[0].set_ylabel("PDF [1/mm]")
+    ax[0].legend(fontsize=8)
+    fig.suptitle(f"Single polar rod, Gamma = {gamma:g}, {len(runs_at_gamma)} seeds")
+    fig.tight_layout()
+    return _save(fig, path, overwrite)
+
+
+def fig_drift(rows, frequency_hz, path, overwrite=False):
+    """Mean drift along the axis against Gamma, with A w = Gamma g / w on a second axis."""
+    g = np.array([r["gamma"] for r in rows])
+    v = np.array([r["v_parallel_mm_s"] for r in rows])
+    e = np.array([r["v_parallel_sem_mm_s"] or 0.0 for r in rows], float)
+    vp = np.array([r["v_perpendicular_mm_s"] for r in rows])
+    ep = np.array([r["v_perpendicular_sem_mm_s"] or 0.0 for r in rows], float)
+    w = 2 * np.pi * frequency_hz
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    ax.errorbar(g, v, yerr=np.nan_to_num(e), fmt="o-", label="parallel (to light end)")
+    ax.errorbar(g, vp, yerr=np.nan_to_num(ep), fmt="s--", label="perpendicular")
+    ax.set_xlabel("Gamma")
+    ax.set_ylabel("mean velocity [mm/s]")
+    sec = ax.secondary_xaxis("top", functions=(lambda x: x * G_M_S2 / w * 1e3,
+                                               lambda y: y * w / G_M_S2 / 1e3))
+    sec.set_xlabel("plate velocity amplitude A w [mm/s]")
+    ax.axhline(0, color="k", lw=0.5)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    return _save(fig, path, overwrite)
+
+
+def side_view_track(base_config: dict, gamma: float, cycles: int = 6, settle_s: float = 1.0):
+    """Rerun one rod briefly at 1/dt frames per second; returns t_s, plate z,
+    lowest points of the light and heavy ends (lab frame) [m]."""
+    from .engine import EngineSettings
+    from .rod import Rod
+    from .run import RunConfig, simulate
+    rod = Rod(**base_config["rod"])
+    st = EngineSettings(**base_config["settings"])
+    f = base_config["frequency_hz"]
+    cfg = RunConfig(gamma=gamma, duration_s=settle_s + cycles / f, seeds=(base_config["seeds"][0],),
+                    frequency_hz=f, frame_rate_hz=min(1.0 / st.time_step_s, 10000.0),
+                    rod=rod, settings=st)
+    r = simulate(cfg)[0]
+    keep = r.t_s >= settle_s
+    t, com, q = r.t_s[keep], r.com_m[keep], r.quat[keep]
+    u = rod_axis(q)
+    centre = com - u * rod.com_body_m()[2]
+    zp = cfg.amplitude_m * np.sin(2 * np.pi * f * t)
+    sin_tilt = np.sqrt(np.clip(1 - u[:, 2] ** 2, 0, 1))
+    ends = []
+    for sign in (+1, -1):
+        zc = centre[:, 2] + sign * 0.5 * rod.length_m * u[:, 2]
+        if rod.shape == "cylinder":
+            low = zc - rod.radius_m * sin_tilt
+        else:
+            zc = centre[:, 2] + sign * (0.5 * rod.length_m - rod.radius_m) * u[:, 2]
+            low = zc - rod.radius_m
+        ends.append(low + zp)
+    return t, zp, ends[0], ends[1]
+
+
+def fig_side_view(base_config, gamma, path, overwrite=False):
+    t, zp, light, heavy = side_view_track(base_config, gamma)
+    fig, ax = plt.subplots(figsize=(7, 3.5))
+    ax.plot(t * 1e3, zp * 1e3, "k-", lw=1.5, label="plate")
+    ax.plot(t * 1e3, light * 1e3, label="light end (lowest point)")
+    ax.plot(t * 1e3, heavy * 1e3, label="heavy end (lowest point)")
+    ax.set_xlabel("t [ms]")
+    ax.set_ylabel("height [mm]")
+    ax.set_title(f"Side view, Gamma = {gamma:g}")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    return _save(fig, path, overwrite)
+
+
+def make_all(config: dict, runs: dict, outdir: str, gamma: float = 2.0, overwrite=False) -> list:
+    """Write the three figures into ``outdir``; returns their paths."""
+    os.makedirs(outdir, exist_ok=True)
+    base = config["base"]
+    g = nearest_gamma(runs, gamma)
+    rows = summarize(runs, base["frequency_hz"])
+    paths = [fig_displacement_pdfs(runs[g], g, os.path.join(outdir, f"fig1_pdfs_gamma_{g:g}.png"),
+                                   overwrite=overwrite),
+             fig_drift(rows, base["frequency_hz"], os.path.join(outdir, "drift_vs_gamma.png"),
+                       overwrite=overwrite),
+             fig_side_view(base, g, os.path.join(outdir, f"side_view_gamma_{g:g}.png"),
+                           overwrite=overwrite)]
+    return paths

@@ -1,0 +1,108 @@
+"""The rods-bounce command line and the HDF5 files."""
+import json
+import os
+import subprocess
+import sys
+
+import h5py
+import numpy as np
+import pytest
+
+from bouncing3d import io
+from bouncing3d.cli import main
+from bouncing3d.sweep import parse_gammas, run_sweep
+from bouncing3d.run import RunConfig
+from concurrent.futures import ThreadPoolExecutor
+
+
+def test_run_writes_track_impacts_config_and_versions(tmp_path, capsys):
+    out = tmp_path / "r.h5"
+    assert main(["run", "--gamma", "3", "--duration", "1", "--seed", "4", "--out", str(out),
+                 "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    assert rows[0]["gamma"] == 3.0 and rows[0]["n_seeds"] == 1
+    with h5py.File(out) as f:
+        assert f.attrs["schema"] == "polarrods.bouncing3d"
+        assert "pybullet" in json.loads(f.attrs["versions"])
+        assert json.loads(f["config"].attrs["config"])["base"]["gamma"] == 3.0
+        g = f["runs"][io.run_name(3.0, 4)]
+        t = g["t_s"][()]
+        assert 1 / (t[1] - t[0]) >= 100.0 and g["com_m"].shape == (len(t), 3)
+        assert g["quat"].shape == (len(t), 4)
+        assert len(g["impact_t_s"]) == len(g["impact_phase_rad"]) == len(g["impact_end"]) > 10
+        assert set(np.unique(g["impact_end"][()])) <= {-1, 0, 1}
+        assert np.all((g["impact_phase_rad"][()] >= 0) & (g["impact_phase_rad"][()] < 2 * np.pi))
+
+
+def test_existing_output_is_not_overwritten(tmp_path, capsys):
+    out = tmp_path / "r.h5"
+    out.write_bytes(b"keep")
+    assert main(["run", "--gamma", "2", "--duration", "0.1", "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--overwrite" in err[0]
+    assert out.read_bytes() == b"keep"
+
+
+@pytest.mark.parametrize("args, word", [
+    (["run", "--gamma", "11", "--duration", "1", "--out", "x.h5"], "gamma"),
+    (["run", "--gamma", "2", "--duration", "-1", "--out", "x.h5"], "duration_s"),
+    (["run", "--gamma", "2", "--out", "x.h5", "--time-step-s", "0.5"], "time_step_s"),
+    (["sweep", "--gammas", "5:1:0.5", "--out", "x.h5"], "gammas"),
+    (["summary", "does_not_exist.h5"], "no such file")])
+def test_bad_input_exits_non_zero_with_one_line(args, word, tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert main(args) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and word in err[0]
+    assert not (tmp_path / "x.h5").exists()
+
+
+def test_gamma_lists():
+    assert parse_gammas("1.5:5:0.25") == pytest.approx(list(np.arange(1.5, 5.0001, 0.25)))
+    assert parse_gammas("1,2,3") == [1.0, 2.0, 3.0]
+
+
+def test_sweep_summary_and_interrupted_sweep_keeps_finished_runs(tmp_path, capsys):
+    out = tmp_path / "s.h5"
+    base = RunConfig(gamma=2.0, duration_s=0.5)
+    with ThreadPoolExecutor(2) as ex:
+        run_sweep(str(out), base, [2.0, 3.0], range(3), rods_per_world=2, executor=ex,
+                  progress=False)
+    assert main(["summary", str(out), "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    assert [r["gamma"] for r in rows] == [2.0, 3.0]
+    assert all(r["n_seeds"] == 3 for r in rows)
+    keys = {"v_parallel_mm_s", "v_parallel_sem_mm_s", "v_perpendicular_mm_s",
+            "v_perpendicular_sem_mm_s", "v_rms_mm_s", "rotational_diffusion_rad2_s",
+            "cycles_between_impacts", "impact_phase_spread", "n_seeds", "duration_s"}
+    assert keys <= set(rows[0])
+    # an interruption while a run is being written leaves an incomplete group
+    with h5py.File(out, "a") as f:
+        f["runs"][io.run_name(3.0, 2)].attrs["complete"] = False
+    _, runs = io.read(str(out))
+    assert len(runs[3.0]) == 2 and len(runs[2.0]) == 3
+    # resume runs only what is missing
+    with ThreadPoolExecutor(1) as ex:
+        n = run_sweep(str(out), base, [2.0, 3.0], range(3), rods_per_world=2, executor=ex,
+                      resume=True, progress=False)
+    assert n == 1
+    assert len(io.read(str(out))[1][3.0]) == 3
+
+
+def test_python_m_bouncing3d_help():
+    r = subprocess.run([sys.executable, "-m", "bouncing3d", "--help"], capture_output=True,
+                       text=True, timeout=60)
+    assert r.returncode == 0 and "sweep" in r.stdout
+
+
+def test_plot_writes_three_pngs(tmp_path):
+    out = tmp_path / "s.h5"
+    with ThreadPoolExecutor(1) as ex:
+        run_sweep(str(out), RunConfig(gamma=2.0, duration_s=2.5), [2.0, 3.0], range(2),
+                  executor=ex, progress=False)
+    assert main(["plot", str(out), "--gamma", "2", "--outdir", str(tmp_path / "fig")]) == 0
+    pngs = sorted(os.listdir(tmp_path / "fig"))
+    assert len(pngs) == 3
+    for p in pngs:
+        assert (tmp_path / "fig" / p).read_bytes()[:4] == b"\x89PNG"
+    assert main(["plot", str(out), "--outdir", str(tmp_path / "fig")]) == 2
