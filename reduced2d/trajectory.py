@@ -72,9 +72,13 @@ def create(path, n_rods, config: dict, dt: float):
 
 
 def open_ours(path, mode="r"):
-    """Open a trajectory written by this package, or raise NotOurFileError."""
+    """Open a trajectory written by this package, or raise NotOurFileError.
+
+    Read-only opens take no file lock, so a run's file can be read while it is written
+    (each frame is flushed whole before the next is started).
+    """
     try:
-        f = h5py.File(path, mode)
+        f = h5py.File(path, mode, locking=False) if mode == "r" else h5py.File(path, mode)
     except OSError as err:
         raise NotOurFileError(f"{path}: not an HDF5 file ({err})") from None
     try:

@@ -1,0 +1,81 @@
+"""A run killed with SIGKILL and resumed ends bit for bit like the same run left alone."""
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import h5py
+import numpy as np
+import pytest
+
+from reduced2d import trajectory
+
+ARGS = ["--n", "300", "--radius", "20", "--F", "0.5", "--V", "0.3", "--t-end", "120", "--threads", "1",
+        "--output-interval", "1", "--checkpoint-interval", "5", "--seed", "11", "--no-progress"]
+
+
+def _cli(*args, **kw):
+    return subprocess.run([sys.executable, "-m", "reduced2d", *args], capture_output=True, text=True, **kw)
+
+
+def _frames(path):
+    with trajectory.open_ours(path) as f:
+        return trajectory.n_frames(f)
+
+
+def _arrays(path):
+    data = trajectory.read(path)
+    return {k: v for k, v in data.items() if k != "config"}
+
+
+def test_sigkill_then_resume_is_bit_identical(tmp_path):
+    ref = tmp_path / "ref.h5"
+    cut = tmp_path / "cut.h5"
+    done = _cli("run", *ARGS, "--out", str(ref))
+    assert done.returncode == 0, done.stderr
+    proc = subprocess.Popen([sys.executable, "-m", "reduced2d", "run", *ARGS, "--out", str(cut)],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    ckpt = str(cut) + ".checkpoint"
+    deadline = time.time() + 300
+    while time.time() < deadline:
+        if os.path.exists(ckpt) and os.path.exists(cut) and _frames(cut) >= 20:
+            break
+        if proc.poll() is not None:
+            pytest.fail("the run ended before it could be killed")
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    killed_at = _frames(cut)
+    assert 20 <= killed_at < 100, "killed midway"
+    # what was written before the kill still reads
+    partial = _arrays(cut)
+    whole = _arrays(ref)
+    assert np.array_equal(partial["position"], whole["position"][:killed_at])
+    res = _cli("resume", str(cut), "--no-progress", "--json")
+    assert res.returncode == 0, res.stderr
+    assert json.loads(res.stdout)["frames"] == 121
+    resumed = _arrays(cut)
+    for key in whole:
+        assert np.array_equal(resumed[key], whole[key]), key
+    with h5py.File(ckpt, "r") as a, h5py.File(str(ref) + ".checkpoint", "r") as b:
+        for name in ("pos", "vel", "theta", "omega", "noise"):
+            assert np.array_equal(a[name][()], b[name][()])
+        assert a.attrs["rng"] == b.attrs["rng"]
+
+
+def test_sigint_saves_a_checkpoint_and_resume_finishes(tmp_path):
+    out = tmp_path / "int.h5"
+    proc = subprocess.Popen([sys.executable, "-m", "reduced2d", "run", *ARGS, "--out", str(out)],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 300
+    while time.time() < deadline and not (os.path.exists(out) and _frames(out) >= 5):
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130
+    assert "resume" in err
+    res = _cli("resume", str(out), "--no-progress", "--json")
+    assert res.returncode == 0, res.stderr
+    assert json.loads(res.stdout)["frames"] == 121
