@@ -1,0 +1,61 @@
+"""Speed of the 3D model: simulated rod-seconds per wall-clock second.
+
+Prints one JSON object.  Each figure is the median of ``--repeats`` (>= 3)
+runs of worlds of ``--rods`` rods at Gamma = ``--gamma`` for ``--duration``
+simulated seconds.  Rods in one world never interact (tested bit for bit in
+tests/test_bouncing3d_engine.py), so several rods per world only amortise
+the per-step Python overhead.  all_cores runs one world per core in separate
+processes at the same time.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import time
+from concurrent.futures import ProcessPoolExecutor
+import multiprocessing as mp
+
+from bouncing3d.run import RunConfig, simulate
+
+
+def one_world(args) -> float:
+    gamma, duration, rods, first_seed = args
+    t0 = time.perf_counter()
+    simulate(RunConfig(gamma=gamma, duration_s=duration,
+                       seeds=tuple(range(first_seed, first_seed + rods))))
+    return time.perf_counter() - t0
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--gamma", type=float, default=3.0)
+    p.add_argument("--duration", type=float, default=5.0)
+    p.add_argument("--rods", type=int, default=8)
+    p.add_argument("--repeats", type=int, default=3)
+    a = p.parse_args(argv)
+    if a.repeats < 3:
+        p.error("--repeats must be >= 3")
+    cores = os.cpu_count() or 1
+    rod_s = a.rods * a.duration
+    single = [rod_s / one_world((a.gamma, a.duration, a.rods, 0)) for _ in range(a.repeats)]
+    single_rod = [a.duration / one_world((a.gamma, a.duration, 1, 0)) for _ in range(a.repeats)]
+    multi = []
+    with ProcessPoolExecutor(cores, mp_context=mp.get_context("spawn")) as ex:
+        list(ex.map(one_world, [(a.gamma, 0.05, 1, 0)] * cores))      # warm up the workers
+        for _ in range(a.repeats):
+            t0 = time.perf_counter()
+            list(ex.map(one_world, [(a.gamma, a.duration, a.rods, k * a.rods) for k in range(cores)]))
+            multi.append(cores * rod_s / (time.perf_counter() - t0))
+    print(json.dumps({
+        "rod_seconds_per_wall_second_1core": statistics.median(single),
+        "rod_seconds_per_wall_second_all_cores": statistics.median(multi),
+        "rod_seconds_per_wall_second_1core_one_rod_per_world": statistics.median(single_rod),
+        "cores": cores, "rods_per_world": a.rods, "gamma": a.gamma,
+        "duration_s": a.duration, "repeats": a.repeats,
+        "time_step_s": RunConfig(gamma=a.gamma, duration_s=1.0).settings.time_step_s}))
+
+
+if __name__ == "__main__":
+    main()
