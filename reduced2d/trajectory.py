@@ -9,6 +9,7 @@ container is the circle in ``parameters``), and ``parameters`` with the full con
 from __future__ import annotations
 
 import json
+import os
 import platform
 
 import h5py
@@ -77,6 +78,8 @@ def open_ours(path, mode="r"):
     Read-only opens take no file lock, so a run's file can be read while it is written
     (each frame is flushed whole before the next is started).
     """
+    if not os.path.exists(path):
+        raise NotOurFileError(f"{path} does not exist")
     try:
         f = h5py.File(path, mode, locking=False) if mode == "r" else h5py.File(path, mode)
     except OSError as err:

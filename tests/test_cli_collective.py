@@ -1,0 +1,103 @@
+"""rods-collective: H5MD output, info, clear one-line errors, no silent overwrite."""
+import json
+
+import h5py
+import numpy as np
+import pytest
+
+from reduced2d import cli, trajectory
+
+SMALL = ["--n", "40", "--radius", "8", "--t-end", "2", "--output-interval", "0.5",
+         "--checkpoint-interval", "1", "--no-progress"]
+
+
+def _run(capsys, *args):
+    code = cli.main(list(args))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_run_writes_h5md_and_info_reads_it(tmp_path, capsys):
+    out = tmp_path / "t.h5"
+    code, stdout, _ = _run(capsys, "run", *SMALL, "--seed", "3", "--out", str(out), "--json")
+    assert code == 0
+    summary = json.loads(stdout)
+    assert summary["frames"] == 5 and summary["n_rods"] == 40
+    with h5py.File(out, "r") as f:
+        assert list(f["h5md"].attrs["version"]) == [1, 1]
+        assert f["h5md/creator"].attrs["name"] == "polarrods"
+        assert "name" in f["h5md/author"].attrs
+        rods = f["particles/rods"]
+        for name, shape in (("position", (5, 40, 2)), ("velocity", (5, 40, 2)), ("angle", (5, 40))):
+            assert rods[name]["value"].shape == shape
+            assert list(rods[name]["step"][()]) == [0, 250, 500, 750, 1000]
+            assert np.allclose(rods[name]["time"][()], [0, 0.5, 1.0, 1.5, 2.0])
+            assert rods[name]["value"].chunks[0] == 1
+        assert rods["box"].attrs["dimension"] == 2
+        conf = json.loads(f["parameters"].attrs["config"])
+        assert conf["model"]["n_rods"] == 40 and conf["run"]["seed"] == 3
+        assert "numba" in json.loads(f["parameters"].attrs["versions"])
+    code, stdout, _ = _run(capsys, "info", str(out), "--json")
+    info = json.loads(stdout)
+    assert code == 0 and info["frames"] == 5 and info["n_rods"] == 40 and info["last_time"] == 2.0
+    assert info["parameters"]["model"]["radius"] == 8.0
+
+
+def test_existing_output_needs_overwrite(tmp_path, capsys):
+    out = tmp_path / "t.h5"
+    assert _run(capsys, "run", *SMALL, "--out", str(out))[0] == 0
+    before = trajectory.read(out)["position"]
+    code, _, err = _run(capsys, "run", *SMALL, "--seed", "1", "--out", str(out))
+    assert code == 2 and "--overwrite" in err and len(err.strip().splitlines()) == 1
+    assert np.array_equal(trajectory.read(out)["position"], before)
+    assert _run(capsys, "run", *SMALL, "--seed", "1", "--out", str(out), "--overwrite")[0] == 0
+    assert not np.array_equal(trajectory.read(out)["position"], before)
+
+
+@pytest.mark.parametrize("args, word", [
+    (["--n", "0"], "n_rods"), (["--radius", "-4"], "radius"), (["--aspect", "0.5"], "aspect_ratio"),
+    (["--t-end", "0"], "t_end"), (["--dt", "0.05"], "dt"), (["--area-fraction", "0.95"], "area"),
+    (["--F", "-1"], "drive_mean"), (["--V", "-1"], "drive_variance"), (["--threads", "99"], "threads"),
+])
+def test_bad_input_is_one_clear_line(tmp_path, capsys, args, word):
+    code, _, err = _run(capsys, "run", *SMALL, *args, "--out", str(tmp_path / "x.h5"))
+    assert code == 2
+    assert len(err.strip().splitlines()) == 1 and word in err
+    assert not (tmp_path / "x.h5").exists()
+
+
+def test_unknown_config_key(tmp_path, capsys):
+    conf = tmp_path / "c.toml"
+    conf.write_text("[model]\nn_rod = 10\n")
+    code, _, err = _run(capsys, "run", "--config", str(conf), "--out", str(tmp_path / "x.h5"))
+    assert code == 2 and "n_rod" in err
+
+
+def test_config_file_with_overrides(tmp_path, capsys):
+    conf = tmp_path / "c.toml"
+    conf.write_text("[model]\nn_rods = 30\nradius = 8.0\n[run]\nt_end = 1.0\noutput_interval = 0.5\n")
+    code, stdout, _ = _run(capsys, "run", "--config", str(conf), "--n", "20", "--no-progress",
+                           "--out", str(tmp_path / "x.h5"), "--json")
+    assert code == 0 and json.loads(stdout)["n_rods"] == 20 and json.loads(stdout)["frames"] == 3
+
+
+def test_foreign_files_are_refused(tmp_path, capsys):
+    text = tmp_path / "notes.h5"
+    text.write_text("hello")
+    other = tmp_path / "other.h5"
+    with h5py.File(other, "w") as f:
+        f["x"] = [1, 2, 3]
+    for path in (text, other, tmp_path / "missing.h5"):
+        code, _, err = _run(capsys, "info", str(path))
+        assert code == 2 and len(err.strip().splitlines()) == 1
+        code, _, err = _run(capsys, "resume", str(path))
+        assert code == 2 and len(err.strip().splitlines()) == 1
+
+
+def test_resume_extends_a_finished_run(tmp_path, capsys):
+    out = tmp_path / "t.h5"
+    assert _run(capsys, "run", *SMALL, "--out", str(out))[0] == 0
+    code, stdout, _ = _run(capsys, "resume", str(out), "--t-end", "3", "--no-progress", "--json")
+    assert code == 0 and json.loads(stdout)["frames"] == 7
+    code, stdout, _ = _run(capsys, "info", str(out), "--json")
+    assert json.loads(stdout)["parameters"]["run"]["t_end"] == 3.0
