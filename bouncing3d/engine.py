@@ -52,7 +52,7 @@ class EngineSettings:
         line at once; see docs/bouncing3d.md for why this is not the default).
     """
 
-    time_step_s: float = 1e-4
+    time_step_s: float = 5e-5
     length_scale: float = 100.0
     solver_iterations: int = 50
     collision_margin_m: float = 1e-5

@@ -106,3 +106,15 @@ def test_plot_writes_three_pngs(tmp_path):
     for p in pngs:
         assert (tmp_path / "fig" / p).read_bytes()[:4] == b"\x89PNG"
     assert main(["plot", str(out), "--outdir", str(tmp_path / "fig")]) == 2
+
+
+def test_layering_pybullet_only_in_engine_and_no_upper_imports():
+    import pathlib
+    import bouncing3d
+    root = pathlib.Path(bouncing3d.__file__).parent
+    for path in root.glob("*.py"):
+        text = path.read_text()
+        assert "import reduced2d" not in text and "from reduced2d" not in text, path
+        assert "import calibration" not in text and "from calibration" not in text, path
+        if path.name != "engine.py":
+            assert "import pybullet" not in text, path
