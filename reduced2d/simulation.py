@@ -55,7 +55,8 @@ class Simulation:
         self.model, self.run, self.state, self.contacts = model, run, state, contacts
         self.noise_steps = run.steps("noise_time", model.noise_time)
         self.coef = coefficients(model, run)
-        self._list = (np.zeros(0, np.int64), np.zeros(0, np.int64), state.pos.copy(), state.theta.copy())
+        empty = np.zeros(0, np.int64)
+        self._list = ((empty, empty, empty, empty), state.pos.copy(), state.theta.copy())
 
     @property
     def time(self):
@@ -78,9 +79,8 @@ class Simulation:
     def advance(self, n_steps):
         """Advance by ``n_steps`` with the noise currently held (no events in between)."""
         s = self.state
-        row_start, nbrs, ref_pos, ref_theta = self._list
         self._list = kern.advance(s.pos, s.vel, s.theta, s.omega, s.noise, self.coef, n_steps,
-                                  self.contacts, row_start, nbrs, ref_pos, ref_theta)
+                                  self.contacts, *self._list)
         s.step += n_steps
         self._check()
 

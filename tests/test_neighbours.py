@@ -10,20 +10,17 @@ from reduced2d.simulation import Simulation, coefficients
 from reduced2d.state import initial_state
 
 
-def _brute_pairs(pos, cutoff):
-    d = np.linalg.norm(pos[:, None] - pos[None], axis=-1)
-    np.fill_diagonal(d, np.inf)
-    return [set(np.flatnonzero(row < cutoff)) for row in d]
-
-
 def test_neighbour_list_equals_brute_force():
     rng = np.random.default_rng(0)
     pos = rng.uniform(-20, 20, (700, 2))
-    row_start, nbrs = neighbour_list(pos, 2.6, 21.0)
-    brute = _brute_pairs(pos, 2.6)
+    row_start, nbrs, rev_start, rev = neighbour_list(pos, 2.6, 21.0)
+    d = np.linalg.norm(pos[:, None] - pos[None], axis=-1)
+    first = np.repeat(np.arange(len(pos)), np.diff(row_start))
     for i in range(len(pos)):
-        row = nbrs[row_start[i]:row_start[i + 1]]
-        assert list(row) == sorted(brute[i])
+        assert list(nbrs[row_start[i]:row_start[i + 1]]) == [j for j in range(i + 1, len(pos)) if d[i, j] < 2.6]
+        incoming = rev[rev_start[i]:rev_start[i + 1]]
+        assert np.all(nbrs[incoming] == i)
+        assert list(first[incoming]) == [k for k in range(i) if d[i, k] < 2.6]
 
 
 def test_cell_list_is_a_partition():
@@ -46,11 +43,11 @@ def dense():
     return model, run, state
 
 
-def _accelerations(model, run, state, row_start, nbrs):
+def _accelerations(model, run, state, nlist):
     n = state.n
     acc, alpha = np.empty((n, 2)), np.empty(n)
     kern.accelerations(state.pos, state.vel, state.theta, state.omega, state.noise,
-                       coefficients(model, run), row_start, nbrs, True, acc, alpha)
+                       coefficients(model, run), nlist, True, acc, alpha)
     return acc, alpha
 
 
@@ -58,11 +55,17 @@ def test_verlet_forces_equal_all_pairs(dense):
     model, run, state = dense
     n = state.n
     h = model.half_core
-    row_start, nbrs = neighbour_list(state.pos, 2 * h + 1 + run.skin, model.radius + h + 1)
-    all_start = np.arange(n + 1, dtype=np.int64) * (n - 1)
-    all_nbrs = np.array([j for i in range(n) for j in range(n) if j != i], dtype=np.int64)
-    acc_list, alpha_list = _accelerations(model, run, state, row_start, nbrs)
-    acc_all, alpha_all = _accelerations(model, run, state, all_start, all_nbrs)
+    verlet = neighbour_list(state.pos, 2 * h + 1 + run.skin, model.radius + h + 1)
+    # every pair i < j, listed without any cell or distance test
+    counts = np.arange(n - 1, -1, -1)
+    all_start = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
+    all_nbrs = np.array([j for i in range(n) for j in range(i + 1, n)], dtype=np.int64)
+    first = np.repeat(np.arange(n), counts)
+    order = np.lexsort((first, all_nbrs))
+    rev_start = np.concatenate([[0], np.cumsum(np.bincount(all_nbrs, minlength=n))]).astype(np.int64)
+    everything = (all_start, all_nbrs, rev_start, order.astype(np.int64))
+    acc_list, alpha_list = _accelerations(model, run, state, verlet)
+    acc_all, alpha_all = _accelerations(model, run, state, everything)
     assert np.abs(acc_list).max() > 1.0, "the state must have contacts"
     assert np.abs(acc_list - acc_all).max() <= 1e-12
     assert np.abs(alpha_list - alpha_all).max() <= 1e-12

@@ -39,70 +39,109 @@ N_COEF = 17
 
 
 @jit_parallel
-def accelerations(pos, vel, theta, omega, noise, coef, row_start, neighbours, contacts, acc, alpha):
-    """Write the linear (N, 2) and angular (N,) accelerations of every rod into acc and alpha.
+def _axes(theta, ux, uy):
+    for i in prange(theta.shape[0]):
+        ux[i] = math.cos(theta[i])
+        uy[i] = math.sin(theta[i])
 
-    With ``contacts`` False only the drive and the substrate friction act (free rods).
-    Each rod gathers its own contact forces in neighbour order, so the result does not
-    depend on the number of threads; each pair is evaluated with the lower index first, so
-    the forces on the two rods are exact opposites.
-    """
+
+@jit_parallel
+def _pair_forces(pos, vel, omega, ux, uy, coef, row_start, neighbours, pair):
+    """Contact of every listed pair (i, j), i < j, evaluated once: ``pair[m]`` holds the force
+    on i (fx, fy), the torque on i and the torque on j; zeros without contact."""
     h = coef[C_HALF_CORE]
     reach2 = (2.0 * h + 1.0) ** 2
-    inertia = coef[C_INERTIA]
     for k in prange(pos.shape[0]):
         i = np.int64(k)
         xi = pos[i, 0]
         yi = pos[i, 1]
-        ux = math.cos(theta[i])
-        uy = math.sin(theta[i])
+        for m in range(row_start[i], row_start[i + 1]):
+            j = neighbours[m]
+            xj = pos[j, 0]
+            yj = pos[j, 1]
+            dx = xj - xi
+            dy = yj - yi
+            if dx * dx + dy * dy >= reach2:
+                pair[m, 0] = 0.0
+                pair[m, 1] = 0.0
+                pair[m, 2] = 0.0
+                pair[m, 3] = 0.0
+                continue
+            fx, fy, cx, cy = rod_contact(
+                xi, yi, ux[i], uy[i], vel[i, 0], vel[i, 1], omega[i],
+                xj, yj, ux[j], uy[j], vel[j, 0], vel[j, 1], omega[j],
+                h, coef[C_STIFFNESS], coef[C_DAMPING], coef[C_MU], coef[C_TANGENTIAL])
+            pair[m, 0] = fx
+            pair[m, 1] = fy
+            pair[m, 2] = (cx - xi) * fy - (cy - yi) * fx
+            pair[m, 3] = (cy - yj) * fx - (cx - xj) * fy
+
+
+@jit_parallel
+def _gather(pos, vel, omega, noise, ux, uy, coef, row_start, rev_start, rev, pair, contacts,
+            acc, alpha):
+    h = coef[C_HALF_CORE]
+    inertia = coef[C_INERTIA]
+    for k in prange(pos.shape[0]):
+        i = np.int64(k)
         fx = 0.0
         fy = 0.0
         tq = 0.0
         if contacts:
+            # pairs (j, i) with j < i, then (i, j) with j > i: always in increasing j
+            for q in range(rev_start[i], rev_start[i + 1]):
+                m = rev[q]
+                fx -= pair[m, 0]
+                fy -= pair[m, 1]
+                tq += pair[m, 3]
             for m in range(row_start[i], row_start[i + 1]):
-                j = neighbours[m]
-                dx = pos[j, 0] - xi
-                dy = pos[j, 1] - yi
-                if dx * dx + dy * dy >= reach2:
-                    continue
-                a = i if i < j else j
-                b = j if i < j else i
-                cfx, cfy, cx, cy = rod_contact(
-                    pos[a, 0], pos[a, 1], math.cos(theta[a]), math.sin(theta[a]),
-                    vel[a, 0], vel[a, 1], omega[a],
-                    pos[b, 0], pos[b, 1], math.cos(theta[b]), math.sin(theta[b]),
-                    vel[b, 0], vel[b, 1], omega[b],
-                    h, coef[C_STIFFNESS], coef[C_DAMPING], coef[C_MU], coef[C_TANGENTIAL])
-                if i == b:
-                    cfx = -cfx
-                    cfy = -cfy
-                fx += cfx
-                fy += cfy
-                tq += (cx - xi) * cfy - (cy - yi) * cfx
+                fx += pair[m, 0]
+                fy += pair[m, 1]
+                tq += pair[m, 2]
             for end in (-1.0, 1.0):
-                px = xi + end * h * ux
-                py = yi + end * h * uy
+                px = pos[i, 0] + end * h * ux[i]
+                py = pos[i, 1] + end * h * uy[i]
                 wfx, wfy = wall_contact(px, py, coef[C_RADIUS], coef[C_WALL_STIFFNESS])
                 fx += wfx
                 fy += wfy
-                tq += (px - xi) * wfy - (py - yi) * wfx
+                tq += (px - pos[i, 0]) * wfy - (py - pos[i, 1]) * wfx
         # axial drive toward the light end and optional perpendicular drive
         f_par = coef[C_DRIVE] + coef[C_DRIVE_STD] * noise[i, 0]
         f_perp = coef[C_PERP_STD] * noise[i, 1]
-        fx += f_par * ux - f_perp * uy
-        fy += f_par * uy + f_perp * ux
+        fx += f_par * ux[i] - f_perp * uy[i]
+        fy += f_par * uy[i] + f_perp * ux[i]
         # substrate friction, anisotropic along / across the axis
-        v_par = vel[i, 0] * ux + vel[i, 1] * uy
-        v_perp = -vel[i, 0] * uy + vel[i, 1] * ux
+        v_par = vel[i, 0] * ux[i] + vel[i, 1] * uy[i]
+        v_perp = -vel[i, 0] * uy[i] + vel[i, 1] * ux[i]
         g_par = coef[C_FRICTION_PAR] * v_par
         g_perp = coef[C_FRICTION_PERP] * v_perp
-        fx -= g_par * ux - g_perp * uy
-        fy -= g_par * uy + g_perp * ux
+        fx -= g_par * ux[i] - g_perp * uy[i]
+        fy -= g_par * uy[i] + g_perp * ux[i]
         tq += coef[C_TORQUE_STD] * noise[i, 2] - coef[C_FRICTION_ROT] * omega[i]
         acc[i, 0] = fx
         acc[i, 1] = fy
         alpha[i] = tq / inertia
+
+
+@jit_serial
+def accelerations(pos, vel, theta, omega, noise, coef, nlist, contacts, acc, alpha):
+    """Write the linear (N, 2) and angular (N,) accelerations of every rod into acc and alpha.
+
+    ``nlist`` is the tuple returned by :func:`.neighbours.neighbour_list`. With ``contacts``
+    False only the drive and the substrate friction act (free rods). Each pair is evaluated
+    once; each rod then sums its pairs in increasing partner index, so the result does not
+    depend on the number of threads nor on when the list was built (pairs out of reach
+    contribute exact zeros), and the forces on the two rods of a pair are exact opposites.
+    """
+    n = pos.shape[0]
+    row_start, neighbours, rev_start, rev = nlist
+    ux = np.empty(n)
+    uy = np.empty(n)
+    _axes(theta, ux, uy)
+    pair = np.empty((neighbours.shape[0], 4))
+    if contacts:
+        _pair_forces(pos, vel, omega, ux, uy, coef, row_start, neighbours, pair)
+    _gather(pos, vel, omega, noise, ux, uy, coef, row_start, rev_start, rev, pair, contacts, acc, alpha)
 
 
 @jit_parallel
@@ -120,13 +159,12 @@ def _kick_drift(pos, vel, theta, omega, acc, alpha, dt, ref_pos, ref_theta, half
 
 
 @jit_serial
-def advance(pos, vel, theta, omega, noise, coef, n_steps, contacts, row_start, neighbours,
-            ref_pos, ref_theta):
+def advance(pos, vel, theta, omega, noise, coef, n_steps, contacts, nlist, ref_pos, ref_theta):
     """Advance the state in place by ``n_steps`` steps with the noise held fixed.
 
-    The Verlet list (``row_start``, ``neighbours``, built at ``ref_pos``, ``ref_theta``) is
-    rebuilt whenever a point of some rod may have moved by half the skin since it was built.
-    Pass an empty ``row_start`` to force a build. Returns the list and its reference state.
+    The Verlet list ``nlist`` (built at ``ref_pos``, ``ref_theta``) is rebuilt whenever a
+    point of some rod may have moved by half the skin since it was built. Pass a list whose
+    ``row_start`` is empty to force a build. Returns the list and its reference state.
     """
     n = pos.shape[0]
     h = coef[C_HALF_CORE]
@@ -136,15 +174,15 @@ def advance(pos, vel, theta, omega, noise, coef, n_steps, contacts, row_start, n
     acc = np.empty((n, 2))
     alpha = np.empty(n)
     moved = np.zeros(n)
-    if contacts and row_start.shape[0] != n + 1:
-        row_start, neighbours = neighbour_list(pos, cutoff, half_width)
+    if contacts and nlist[0].shape[0] != n + 1:
+        nlist = neighbour_list(pos, cutoff, half_width)
         ref_pos = pos.copy()
         ref_theta = theta.copy()
     for _ in range(n_steps):
-        accelerations(pos, vel, theta, omega, noise, coef, row_start, neighbours, contacts, acc, alpha)
+        accelerations(pos, vel, theta, omega, noise, coef, nlist, contacts, acc, alpha)
         _kick_drift(pos, vel, theta, omega, acc, alpha, coef[C_DT], ref_pos, ref_theta, h, moved)
         if contacts and moved.max() > 0.5 * skin:
-            row_start, neighbours = neighbour_list(pos, cutoff, half_width)
+            nlist = neighbour_list(pos, cutoff, half_width)
             ref_pos = pos.copy()
             ref_theta = theta.copy()
-    return row_start, neighbours, ref_pos, ref_theta
+    return nlist, ref_pos, ref_theta

@@ -52,7 +52,7 @@ def _count_neighbours(pos, cutoff, cell_of, start, order, n_cells, counts):
                     j = order[m]
                     dx = pos[j, 0] - pos[i, 0]
                     dy = pos[j, 1] - pos[i, 1]
-                    if j != i and dx * dx + dy * dy < cut2:
+                    if j > i and dx * dx + dy * dy < cut2:
                         c += 1
         counts[i] = c
 
@@ -73,7 +73,7 @@ def _fill_neighbours(pos, cutoff, cell_of, start, order, n_cells, row_start, nei
                     j = order[m]
                     dx = pos[j, 0] - pos[i, 0]
                     dy = pos[j, 1] - pos[i, 1]
-                    if j != i and dx * dx + dy * dy < cut2:
+                    if j > i and dx * dx + dy * dy < cut2:
                         neighbours[c] = j
                         c += 1
         # insertion sort of the row: the force sum then runs in index order, whenever the
@@ -89,20 +89,40 @@ def _fill_neighbours(pos, cutoff, cell_of, start, order, n_cells, row_start, nei
 
 
 @jit_serial
+def _reverse(n, row_start, neighbours):
+    """For each rod j, the list entries m with ``neighbours[m] == j``, by increasing first rod."""
+    counts = np.zeros(n + 1, np.int64)
+    for m in range(neighbours.shape[0]):
+        counts[neighbours[m] + 1] += 1
+    rev_start = np.cumsum(counts)
+    fill = rev_start[:-1].copy()
+    rev = np.empty(neighbours.shape[0], np.int64)
+    for i in range(n):
+        for m in range(row_start[i], row_start[i + 1]):
+            j = neighbours[m]
+            rev[fill[j]] = m
+            fill[j] += 1
+    return rev_start, rev
+
+
+@jit_serial
 def neighbour_list(pos, cutoff, half_width):
-    """Full Verlet list: every j != i with ``|r_j - r_i| < cutoff``, rows sorted by j.
+    """Half Verlet list: every pair i < j with ``|r_j - r_i| < cutoff``, rows sorted by j.
 
     ``pos``: (N, 2) centres (d) inside the square ``[-half_width, half_width]^2``.
-    Returns ``row_start`` (N + 1,) and ``neighbours``: the neighbours of rod i are
-    ``neighbours[row_start[i]:row_start[i+1]]``.
+    Returns ``(row_start, neighbours, rev_start, rev)``: the partners j > i of rod i are
+    ``neighbours[row_start[i]:row_start[i+1]]``; the entries m of the pairs (k, i) with
+    k < i are ``rev[rev_start[i]:rev_start[i+1]]``, by increasing k.
     """
     n_cells = max(int(math.floor(2.0 * half_width / cutoff)), 1)
     cell_size = 2.0 * half_width / n_cells
     cell_of, start, order = cell_list(pos, -half_width, cell_size, n_cells)
-    counts = np.empty(pos.shape[0], np.int64)
+    n = pos.shape[0]
+    counts = np.empty(n, np.int64)
     _count_neighbours(pos, cutoff, cell_of, start, order, n_cells, counts)
-    row_start = np.zeros(pos.shape[0] + 1, np.int64)
+    row_start = np.zeros(n + 1, np.int64)
     row_start[1:] = np.cumsum(counts)
     neighbours = np.empty(row_start[-1], np.int64)
     _fill_neighbours(pos, cutoff, cell_of, start, order, n_cells, row_start, neighbours)
-    return row_start, neighbours
+    rev_start, rev = _reverse(n, row_start, neighbours)
+    return row_start, neighbours, rev_start, rev

@@ -7,7 +7,8 @@ from .geometry import closest_points
 
 @jit_serial
 def max_overlap(pos, theta, half_core, radius, row_start, neighbours):
-    """Largest overlap (d) of any rod pair in the Verlet list, or of a rod end with the wall.
+    """Largest overlap (d) of any rod pair in the half Verlet list (``row_start``,
+    ``neighbours`` of :func:`.neighbours.neighbour_list`), or of a rod end with the wall.
 
     ``pos`` (N, 2) and ``theta`` (N,) as in :mod:`.integrate`; 0 when nothing overlaps.
     """
@@ -21,8 +22,6 @@ def max_overlap(pos, theta, half_core, radius, row_start, neighbours):
             worst = max(worst, math.sqrt(px * px + py * py) + 0.5 - radius)
         for m in range(row_start[i], row_start[i + 1]):
             j = neighbours[m]
-            if j <= i:
-                continue
             vx = math.cos(theta[j])
             vy = math.sin(theta[j])
             s, t = closest_points(pos[i, 0], pos[i, 1], ux, uy, half_core,
