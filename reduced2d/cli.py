@@ -1,4 +1,4 @@
-"""``rods-collective``: 2D collective runs (run, resume, info)."""
+"""``rods-collective``: 2D collective runs (run, resume, info, analyze)."""
 from __future__ import annotations
 
 import argparse
@@ -6,6 +6,7 @@ import json
 import sys
 
 import numba
+import numpy as np
 
 from . import config as cfg
 from . import runner, trajectory
@@ -13,6 +14,8 @@ from .params import ParameterError
 from .simulation import SimulationError
 
 PROG = "rods-collective"
+#: The paper's averaging time for velocity fields, 5 s, in t0 of the paper's rod (22.0 ms).
+PAPER_TAU_T0 = 5.0 / 0.0220
 
 #: command-line flag -> (table, key, type, help)
 OVERRIDES = {
@@ -52,7 +55,44 @@ def _parser():
     info = sub.add_parser("info", help="what a trajectory file holds")
     info.add_argument("file")
     info.add_argument("--json", action="store_true", help="print as JSON")
+    ana = sub.add_parser("analyze", help="the paper's collective measures of a trajectory")
+    ana.add_argument("file")
+    ana.add_argument("--from-time", type=float, default=None,
+                     help="skip frames before this time (t0); default: the first fifth of the run")
+    ana.add_argument("--tau", type=float, default=None,
+                     help=f"displacement time for velocities (t0); default the paper's 5 s = "
+                          f"{PAPER_TAU_T0:.0f} t0, or half the analysed span if shorter")
+    ana.add_argument("--json", action="store_true", help="print as JSON")
     return p
+
+
+def _analyze(path, from_time, tau):
+    from .analysis import collective_summary
+    data = trajectory.read(path)
+    times, model = data["time"], data["config"]["model"]
+    if times.size < 3:
+        raise ParameterError(f"{path} has {times.size} frames; analyze needs at least 3")
+    if from_time is None:
+        from_time = times[0] + 0.2 * (times[-1] - times[0])
+    keep = times >= from_time - 1e-9
+    if keep.sum() < 3:
+        raise ParameterError(f"--from-time={from_time} leaves {keep.sum()} frames (need >= 3; "
+                             f"frames span {times[0]:g} to {times[-1]:g} t0)")
+    interval = float(np.median(np.diff(times)))
+    span = times[keep][-1] - times[keep][0]
+    if tau is None:
+        tau = min(PAPER_TAU_T0, 0.5 * span)
+    lag = int(round(tau / interval))
+    if not 1 <= lag < keep.sum():
+        raise ParameterError(f"--tau={tau} must be between one frame interval ({interval:g} t0) "
+                             f"and the analysed span ({span:g} t0)")
+    result = collective_summary(data["position"][keep], data["angle"][keep], model["radius"],
+                                model["aspect_ratio"], lag, frame_interval=interval)
+    result["input"] = {"file": str(path), "frames": int(keep.sum()), "from_time": float(from_time),
+                       "tau": lag * interval, "frame_interval": interval,
+                       "n_rods": model["n_rods"], "radius": model["radius"],
+                       "aspect_ratio": model["aspect_ratio"]}
+    return result
 
 
 def _info(path):
@@ -73,8 +113,13 @@ def _print(result, as_json):
         print(json.dumps(result, indent=2))
     else:
         for key, value in result.items():
-            if not isinstance(value, dict):
-                print(f"{key:>20}: {value}")
+            if isinstance(value, dict):
+                scalars = {k: v for k, v in value.items() if not isinstance(v, (list, dict))}
+                if scalars:
+                    print(f"{key:>26}: " + ", ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}"
+                                                    for k, v in scalars.items()))
+            else:
+                print(f"{key:>26}: {value}")
 
 
 def _set_threads(n):
@@ -97,6 +142,8 @@ def main(argv=None):
         elif args.command == "resume":
             _set_threads(args.threads)
             result = runner.resume(args.file, args.t_end, not args.no_progress)
+        elif args.command == "analyze":
+            result = _analyze(args.file, args.from_time, args.tau)
         else:
             result = _info(args.file)
     except runner.Interrupted as err:
