@@ -101,3 +101,19 @@ def test_resume_extends_a_finished_run(tmp_path, capsys):
     assert code == 0 and json.loads(stdout)["frames"] == 7
     code, stdout, _ = _run(capsys, "info", str(out), "--json")
     assert json.loads(stdout)["parameters"]["run"]["t_end"] == 3.0
+
+
+def test_analyze_prints_every_measure(tmp_path, capsys):
+    out = tmp_path / "a.h5"
+    args = ["--n", "60", "--radius", "10", "--t-end", "30", "--output-interval", "0.5", "--no-progress"]
+    assert _run(capsys, "run", *args, "--out", str(out))[0] == 0
+    code, stdout, _ = _run(capsys, "analyze", str(out), "--json", "--tau", "5")
+    assert code == 0
+    res = json.loads(stdout)
+    for key in ("radial_density", "wall_aggregation", "number_fluctuations", "nearest_neighbour_order",
+                "velocity_field", "velocity_correlation", "velocity_orientation_angle"):
+        assert key in res
+    assert res["input"]["tau"] == 5.0 and res["input"]["frames"] == 49   # frames from t = 6
+    assert -1.0 <= res["nearest_neighbour_order"]["Q"] <= 1.0
+    code, _, err = _run(capsys, "analyze", str(out), "--tau", "1000")
+    assert code == 2 and "--tau" in err
