@@ -58,9 +58,21 @@ def create(path: str, kind: str, config: dict, overwrite: bool = False) -> None:
         f.create_group("runs")
 
 
+def _open_for_append(path: str, tries: int = 120, wait_s: float = 0.5):
+    """Open for appending; retries while another process holds the HDF5 lock
+    (someone reading the file while the sweep writes it)."""
+    for k in range(tries):
+        try:
+            return h5py.File(path, "a")
+        except (BlockingIOError, OSError) as e:
+            if "lock" not in str(e).lower() or k == tries - 1:
+                raise
+            time.sleep(wait_s)
+
+
 def append_run(path: str, gamma: float, result) -> None:
     """Write one :class:`bouncing3d.run.RunResult` into the file and flush."""
-    with h5py.File(path, "a") as f:
+    with _open_for_append(path) as f:
         name = run_name(gamma, result.seed)
         if name in f["runs"]:
             del f["runs"][name]
@@ -80,7 +92,7 @@ def completed(path: str) -> set:
     """Names of the complete run groups in a file (empty set if no file)."""
     if not os.path.exists(path):
         return set()
-    with h5py.File(path, "r") as f:
+    with h5py.File(path, "r", locking=False) as f:
         return {n for n, g in f["runs"].items() if g.attrs.get("complete", False)}
 
 
