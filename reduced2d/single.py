@@ -61,3 +61,89 @@ def axial_displacement_moments(model: ModelParams, times):
         ends = np.minimum(starts + tau, t)
         var.flat[k] = model.drive_variance * np.sum((h(t - starts) - h(t - ends)) ** 2)
     return mean, var
+
+
+def _phase_nodes(taus, noise_time, n_nodes):
+    """Gauss-Legendre nodes c (n_t, 2 n) and weights (n_t, 2 n) summing to 1 for the noise
+    phase c uniform in [0, tau_xi), split where a block edge crosses the interval's end."""
+    x, w = np.polynomial.legendre.leggauss(int(n_nodes))
+    split = np.mod(-taus, noise_time)[:, None]
+    lo = [np.zeros_like(split), split]
+    hi = [split, np.full_like(split, noise_time)]
+    nodes = np.concatenate([a + (b - a) * (x + 1) / 2 for a, b in zip(lo, hi)], axis=1)
+    weights = np.concatenate([(b - a) * w / 2 for a, b in zip(lo, hi)], axis=1) / noise_time
+    return nodes, weights
+
+
+def stationary_phase_variances(variance, rate, noise_time, taus, n_nodes=16):
+    """Variance of the stationary displacement over ``taus``, resolved by the noise phase.
+
+    The equation is dv/dt = sqrt(variance) xi(t) - rate v (unit mass), xi a unit Gaussian
+    drawn afresh every ``noise_time`` and held in between; X(tau) = int_0^tau v dt in the
+    stationary state. With the draws at s = -c + k tau_xi (c the phase, uniform in
+    [0, tau_xi)) X is Gaussian given c, with variance variance * sum_k (P(e_k+1) - P(e_k))^2,
+    P the antiderivative of the response K(s) = int_max(0,s)^tau exp(-rate (t - s)) dt;
+    the blocks before s = 0 are summed as a geometric series. The distribution of X over
+    random start times is therefore the mixture sum_p w_p N(mean, var_p).
+
+    variance: (force/mass)^2, rate: 1/time, noise_time: time, taus (T,) time (any one unit
+    of time). Returns ``(weights (T, P), variances (T, P))`` with P = 2 n_nodes.
+    """
+    a, tx = float(rate), float(noise_time)
+    if not (a > 0 and tx > 0 and variance >= 0):
+        raise ValueError(f"rate and noise_time must be > 0 and variance >= 0 "
+                         f"(got {rate}, {noise_time}, {variance})")
+    taus = np.atleast_1d(np.asarray(taus, dtype=float))
+    if np.any(taus <= 0):
+        raise ValueError("taus must all be > 0")
+    c, wts = _phase_nodes(taus, tx, n_nodes)
+    tau = taus[:, None, None]
+    em = -np.expm1(-a * tau)                          # 1 - exp(-a tau)
+
+    def prim_pos(s):                                  # P(s) for s >= 0
+        s = np.minimum(s, tau)
+        return em / a ** 2 + s / a - (np.exp(-a * (tau - s)) - np.exp(-a * tau)) / a ** 2
+
+    n_blocks = int(np.ceil((taus.max() + tx) / tx)) + 1
+    k = np.arange(n_blocks)[None, None, :]
+    e0 = -c[:, :, None]
+    # block k is [e0 + k tx, e0 + (k + 1) tx]; the first one straddles s = 0
+    starts = e0 + k * tx
+    ends = starts + tx
+    p_start = np.where(starts <= 0, np.exp(a * np.minimum(starts, 0)) * em / a ** 2,
+                       prim_pos(np.maximum(starts, 0)))
+    p_end = prim_pos(np.maximum(ends, 0))
+    inside = np.sum((p_end - p_start) ** 2, axis=2)
+    # blocks ending at e0 - j tx (j >= 0), entirely before 0: geometric series
+    before = (em[:, :, 0] / a ** 2) ** 2 * (-np.expm1(-a * tx)) ** 2 * np.exp(-2 * a * c) \
+        / (-np.expm1(-2 * a * tx))
+    return wts, variance * (inside + before)
+
+
+def stationary_axial_moments(model: ModelParams, taus, n_nodes=16):
+    """Exact stationary mean (F / gamma) tau (d) and variance (d^2) of a free rod's
+    displacement along its (fixed) axis over ``taus`` (T,) in t0, averaged over the noise
+    phase (random start times). Also the large-tau limit var ~ V tau_xi tau / gamma^2."""
+    taus = np.atleast_1d(np.asarray(taus, dtype=float))
+    w, v = stationary_phase_variances(model.drive_variance, model.friction, model.noise_time,
+                                      taus, n_nodes)
+    return model.drive_mean / model.friction * taus, np.sum(w * v, axis=1)
+
+
+def stationary_perpendicular_variance(model: ModelParams, taus, n_nodes=16):
+    """Stationary variance (d^2) of the displacement across the (fixed) axis over ``taus`` (t0)
+    from the optional perpendicular drive alone (mean zero)."""
+    w, v = stationary_phase_variances(model.perpendicular_variance, model.friction_perpendicular,
+                                      model.noise_time, taus, n_nodes)
+    return np.sum(w * v, axis=1)
+
+
+def stationary_heading_variance(model: ModelParams, taus, n_nodes=16):
+    """Stationary variance (rad^2) of the heading change over ``taus`` (t0) from the optional
+    random torque: I domega/dt = sqrt(torque_variance) xi - gamma_r omega; at large tau it is
+    2 D_r tau with D_r = torque_variance tau_xi / (2 gamma_r^2)."""
+    inertia = model.inertia
+    w, v = stationary_phase_variances(model.torque_variance / inertia ** 2,
+                                      model.friction_rotational / inertia,
+                                      model.noise_time, taus, n_nodes)
+    return np.sum(w * v, axis=1)

@@ -1,0 +1,60 @@
+"""Statistics of one free 2D rod of reduced2d (exact, from reduced2d.single), reduced units.
+
+Parameters are named as in the calibration file: F (m g), V ((m g)^2), gamma_friction
+(m/t0), tau_noise (t0), perpendicular_variance ((m g)^2), torque_variance ((m g d)^2).
+The displacement along the axis over tau is, over random start times, a mixture of
+Gaussians of mean (F / gamma) tau and the phase-resolved variances of
+reduced2d.single.stationary_phase_variances; the heading is fixed unless torque noise is on.
+"""
+from __future__ import annotations
+
+import numpy as np
+from scipy.special import ndtr
+
+from reduced2d.params import ModelParams
+from reduced2d import single
+
+
+def model_params(F, V, gamma_friction, tau_noise, perpendicular_variance=0.0,
+                 torque_variance=0.0) -> ModelParams:
+    """A one-rod ModelParams with this drive (friction across the axis and rotational
+    friction at their defaults: equal to gamma, and gamma times the moment of inertia)."""
+    return ModelParams(n_rods=1, drive_mean=float(F), drive_variance=float(V),
+                       friction=float(gamma_friction), noise_time=float(tau_noise),
+                       perpendicular_variance=float(perpendicular_variance),
+                       torque_variance=float(torque_variance))
+
+
+def axial_mean_sd(p: ModelParams, taus):
+    """(mean (T,) [d], standard deviation (T,) [d]) of the axial displacement over taus [t0]."""
+    mean, var = single.stationary_axial_moments(p, taus)
+    return mean, np.sqrt(var)
+
+
+def axial_cdf(p: ModelParams, tau: float, x) -> np.ndarray:
+    """CDF of the axial displacement over ``tau`` [t0] at ``x`` [d] (the phase mixture)."""
+    w, v = single.stationary_phase_variances(p.drive_variance, p.friction, p.noise_time, [tau])
+    mean = p.drive_mean / p.friction * tau
+    x = np.asarray(x, float)[..., None]
+    return np.sum(w[0] * ndtr((x - mean) / np.sqrt(np.maximum(v[0], 1e-300))), axis=-1)
+
+
+def axial_pdf(p: ModelParams, tau: float, x) -> np.ndarray:
+    """PDF [1/d] of the axial displacement over ``tau`` [t0] at ``x`` [d]."""
+    w, v = single.stationary_phase_variances(p.drive_variance, p.friction, p.noise_time, [tau])
+    mean = p.drive_mean / p.friction * tau
+    x = np.asarray(x, float)[..., None]
+    var = np.maximum(v[0], 1e-300)
+    return np.sum(w[0] * np.exp(-(x - mean) ** 2 / (2 * var)) / np.sqrt(2 * np.pi * var), axis=-1)
+
+
+def unit_perpendicular_variance(gamma_friction, tau_noise, taus) -> np.ndarray:
+    """Perpendicular displacement variance [d^2] per unit perpendicular_variance, (T,)."""
+    return single.stationary_perpendicular_variance(
+        model_params(0.0, 0.0, gamma_friction, tau_noise, perpendicular_variance=1.0), taus)
+
+
+def unit_heading_variance(gamma_friction, tau_noise, taus) -> np.ndarray:
+    """Heading-change variance [rad^2] per unit torque_variance, (T,)."""
+    return single.stationary_heading_variance(
+        model_params(0.0, 0.0, gamma_friction, tau_noise, torque_variance=1.0), taus)
