@@ -23,8 +23,8 @@ from .analysis import (REFERENCE_SLOPES, BoxVelocityField, NumberFluctuations, R
                        VelocityCorrelation, VelocityOrientationAngle, displacement_velocities, rod_area)
 from .params import ParameterError
 
-#: Points on each semicircular end cap of a drawn capsule.
-CAP_POINTS = 12
+#: Points on each semicircular end cap of a drawn capsule (odd, so the tip is one of them).
+CAP_POINTS = 13
 BODY_COLOUR = "#efe6cf"
 HEAVY_COLOUR = "#262626"
 EDGE_COLOUR = "#4d4d4d"
@@ -137,14 +137,19 @@ def run_title(model, time_range=None):
 # ---------------------------------------------------------------- figures
 
 @styled
-def snapshot_figure(positions, theta, radius, aspect_ratio, title="", size=5.0):
+def rods_figure(positions, theta, radius, aspect_ratio, title="", size=5.0):
     """Rods (positions (N, 2) in d, theta (N,) rad) in the container of radius R (d), heavy ends
-    dark (Fig. 2a,b)."""
+    dark, on a square figure of ``size`` inches; returns (Figure, RodsArtist)."""
     fig = Figure(figsize=(size, size), layout="constrained")
     ax = fig.add_subplot()
-    draw_rods(ax, positions, theta, radius, aspect_ratio)
+    rods = draw_rods(ax, positions, theta, radius, aspect_ratio)
     ax.set_title(title)
-    return fig
+    return fig, rods
+
+
+def snapshot_figure(positions, theta, radius, aspect_ratio, title="", size=5.0):
+    """Snapshot of the rods as in Fig. 2a,b; arguments as :func:`rods_figure`."""
+    return rods_figure(positions, theta, radius, aspect_ratio, title, size)[0]
 
 
 @styled
