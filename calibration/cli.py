@@ -1,0 +1,181 @@
+"""Command line: ``rods-calibrate`` (also ``python -m calibration``).
+
+  rods-calibrate run [--gammas 1.5:5:0.25] [--seeds 8] [--duration 60] --out FILE
+  rods-calibrate run --from-sweep SWEEP.h5 --out FILE
+  rods-calibrate show [FILE] [--gamma G] [--json]      (no FILE: the shipped default)
+  rods-calibrate plot [FILE] [--outdir DIR]
+
+Errors exit with status 2 and one line on stderr; outputs are never replaced without
+--overwrite.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shlex
+import sys
+
+FIT_FREE = ("F", "V", "gamma_friction", "tau_noise")
+
+
+def _floats(text, name):
+    try:
+        vals = [float(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise ValueError(f"{name} must be a comma list of numbers (got {text!r})") from None
+    if not vals:
+        raise ValueError(f"{name} must hold at least one number (got {text!r})")
+    return vals
+
+
+def _parser():
+    p = argparse.ArgumentParser(prog="rods-calibrate", description=__doc__.split("\n\n")[0])
+    sub = p.add_subparsers(dest="command", required=True)
+    run = sub.add_parser("run", help="3D sweep (or an existing one) -> calibration file")
+    run.add_argument("--out", required=True, help="calibration file to write (JSON)")
+    run.add_argument("--from-sweep", help="reuse this bouncing3d sweep file instead of running one")
+    run.add_argument("--sweep-out", help="where the new 3D sweep goes (default: OUT.sweep.h5)")
+    run.add_argument("--gammas", default=None,
+                     help="'start:stop:step' or a comma list (default 1.5:5:0.25; with "
+                          "--from-sweep: every Gamma of the sweep)")
+    run.add_argument("--seeds", type=int, default=8, help="3D seeds per Gamma (default 8)")
+    run.add_argument("--duration", type=float, default=60.0, help="3D run length [s] (default 60)")
+    run.add_argument("--workers", type=int, default=None, help="processes for the 3D sweep")
+    run.add_argument("--taus", default=",".join(map(str, (0.02, 0.05, 0.1, 0.2, 0.5, 1, 2, 5))),
+                     help="intervals tau [s] of the fit (comma list)")
+    run.add_argument("--free", default="F,V,gamma_friction",
+                     help=f"fitted parameters, F and V always (from {','.join(FIT_FREE)})")
+    run.add_argument("--gamma-friction", type=float, default=5.0,
+                     help="friction gamma (m/t0) when it is not fitted (default 5)")
+    run.add_argument("--tau-noise", type=float, default=0.6,
+                     help="noise time tau_xi (t0) when it is not fitted (default 0.6, ~one plate period)")
+    run.add_argument("--bootstrap", type=int, default=100, help="bootstrap resamples of the seeds")
+    run.add_argument("--seed", type=int, default=0, help="seed of the bootstrap")
+    run.add_argument("--overwrite", action="store_true", help="replace existing outputs")
+    run.add_argument("--json", action="store_true", help="print the table as JSON on stdout")
+    show = sub.add_parser("show", help="print a calibration (default: the shipped one)")
+    show.add_argument("file", nargs="?", default=None)
+    show.add_argument("--gamma", type=float, default=None, help="only this calibrated Gamma")
+    show.add_argument("--json", action="store_true", help="print as JSON on stdout")
+    plot = sub.add_parser("plot", help="figures of a calibration (default: the shipped one)")
+    plot.add_argument("file", nargs="?", default=None)
+    plot.add_argument("--outdir", default=".", help="directory of the PNG files (default .)")
+    plot.add_argument("--overwrite", action="store_true", help="replace existing figures")
+    plot.add_argument("--json", action="store_true", help="print the figure paths as JSON")
+    return p
+
+
+def _summary(data, gamma=None):
+    """The JSON of ``show``: one entry per calibrated Gamma, units and provenance."""
+    from reduced2d import drive_table
+    rows = data["gammas"]
+    if gamma is not None:
+        rows = [drive_table.DriveTable(data, "the file").row(gamma)]
+    keep = ("gamma", "F", "F_err", "V", "V_err", "gamma_friction", "gamma_friction_err",
+            "tau_noise", "tau_noise_err", "drift", "drift_err", "diffusivity", "diffusivity_err",
+            "perpendicular_variance", "perpendicular_variance_err", "torque_variance",
+            "torque_variance_err", "rotational_diffusion", "chi2", "dof", "n_seeds",
+            "locked_seeds", "misfit", "si")
+    return {"gammas": [{k: r.get(k) for k in keep} for r in rows],
+            "units": data["units"], "fitted": data.get("fitted"), "fixed": data.get("fixed"),
+            "distance": data.get("distance"),
+            "excluded": [{"gamma": r["gamma"], "reason": r.get("excluded")} for r in data.get("excluded", [])],
+            "provenance": data.get("provenance")}
+
+
+def _text(summary):
+    lines = [f"{'Gamma':>6} {'F':>9} {'+-':>8} {'V':>10} {'+-':>9} {'gamma':>7} {'+-':>6} "
+             f"{'tau_xi':>6} {'chi2/dof':>8} {'KS max':>6}  {'F [N]':>9} {'V [N^2]':>9}"]
+    for r in summary["gammas"]:
+        ks = max(m["ks"] for m in r["misfit"]) if r.get("misfit") else float("nan")
+        lines.append(f"{r['gamma']:6.3g} {r['F']:9.4g} {r['F_err'] or 0:8.2g} {r['V']:10.4g} "
+                     f"{r['V_err'] or 0:9.2g} {r['gamma_friction']:7.4g} {r['gamma_friction_err'] or 0:6.2g} "
+                     f"{r['tau_noise']:6.3g} {r['chi2'] / max(r['dof'], 1):8.3g} {ks:6.3f}  "
+                     f"{r['si']['F_N']:9.3e} {r['si']['V_N2']:9.3e}")
+    for e in summary["excluded"]:
+        lines.append(f"{e['gamma']:6.3g} excluded: {e['reason']}")
+    lines.append("units: " + ", ".join(f"{k}={v}" for k, v in summary["units"].items()))
+    return "\n".join(lines)
+
+
+def cmd_run(a):
+    from bouncing3d import io
+    from reduced2d import drive_table
+    from . import table
+    if a.seeds < 1:
+        raise ValueError(f"seeds must be >= 1 (got {a.seeds})")
+    if not (0 < a.duration <= 1e5):
+        raise ValueError(f"duration must be in (0, 1e5] s (got {a.duration})")
+    if a.bootstrap < 2:
+        raise ValueError(f"bootstrap must be >= 2 (got {a.bootstrap})")
+    free = tuple(x.strip() for x in a.free.split(",") if x.strip())
+    taus_s = tuple(_floats(a.taus, "taus"))
+    if os.path.exists(a.out) and not a.overwrite:
+        raise FileExistsError(f"output {a.out} exists; pass --overwrite to replace it")
+    settings = {"taus_s": taus_s, "free": free, "gamma_friction": a.gamma_friction,
+                "tau_noise": a.tau_noise, "n_boot": a.bootstrap, "seed": a.seed}
+    from . import fit
+    fit.FitSettings(taus=taus_s, free=free, gamma_friction=a.gamma_friction,
+                    tau_noise=a.tau_noise, n_boot=a.bootstrap)      # check before a long sweep
+    from bouncing3d.sweep import parse_gammas
+    gammas = parse_gammas(a.gammas) if a.gammas else None
+    if a.from_sweep:
+        sweep = a.from_sweep
+    else:
+        from bouncing3d.run import RunConfig
+        from bouncing3d.sweep import run_sweep, default_executor
+        gammas = gammas or parse_gammas("1.5:5:0.25")
+        sweep = a.sweep_out or a.out + ".sweep.h5"
+        if os.path.exists(sweep) and not a.overwrite:
+            raise FileExistsError(f"output {sweep} exists; pass --overwrite to replace it "
+                                  f"(or reuse it with --from-sweep)")
+        executor = default_executor(a.workers) if a.workers else None
+        try:
+            run_sweep(sweep, RunConfig(gamma=gammas[0], duration_s=a.duration), gammas,
+                      range(a.seeds), executor=executor, overwrite=a.overwrite)
+        finally:
+            if executor is not None:
+                executor.shutdown()
+    config, runs = io.read(sweep)
+    if not runs:
+        raise ValueError(f"sweep {sweep} holds no complete run")
+    from tqdm import tqdm
+    bar = tqdm(total=len(gammas or runs), unit="Gamma", disable=not sys.stderr.isatty())
+    prov = {"command": "rods-calibrate " + " ".join(shlex.quote(x) for x in a.argv),
+            "sweep_file": os.path.abspath(sweep)}
+    data = table.fit_sweep(config, runs, settings, gammas, progress=bar.update, provenance=prov)
+    bar.close()
+    drive_table.write(a.out, data, overwrite=a.overwrite)
+    summary = _summary(data)
+    print(json.dumps(summary, indent=1) if a.json else _text(summary))
+
+
+def cmd_show(a):
+    from reduced2d import drive_table
+    data = drive_table.read(a.file)
+    summary = _summary(data, a.gamma)
+    print(json.dumps(summary, indent=1) if a.json else _text(summary))
+
+
+def cmd_plot(a):
+    from reduced2d import drive_table
+    from . import plots
+    paths = plots.all_figures(drive_table.read(a.file), a.outdir, a.overwrite)
+    print(json.dumps({"figures": paths}) if a.json else "\n".join(paths))
+
+
+def main(argv=None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    a = _parser().parse_args(argv)
+    a.argv = argv
+    try:
+        {"run": cmd_run, "show": cmd_show, "plot": cmd_plot}[a.command](a)
+    except (ValueError, FileExistsError, FileNotFoundError, OSError) as e:
+        print(f"rods-calibrate {a.command}: {e}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

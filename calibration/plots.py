@@ -1,0 +1,76 @@
+"""Figures of a calibration file: F and V against Gamma, and 3D against fitted-2D PDFs."""
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+from . import model
+
+
+def _plt():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def drive_vs_gamma(data: dict, path: str) -> str:
+    """F and V (reduced units) with their bootstrap errors against Gamma; the paper's
+    F = 0.25, V = 0.16 at Gamma = 2 for comparison."""
+    plt = _plt()
+    rows = data["gammas"]
+    g = np.array([r["gamma"] for r in rows])
+    fig, ax = plt.subplots(1, 3, figsize=(11, 3.4))
+    for a, key, label in ((ax[0], "F", "F (m g)"), (ax[1], "V", "V ((m g)$^2$)"),
+                          (ax[2], "gamma_friction", r"$\gamma$ (m / t$_0$)")):
+        err = [r.get(key + "_err") or 0.0 for r in rows]
+        a.errorbar(g, [r[key] for r in rows], yerr=err, fmt="o-", ms=4, capsize=2, label="fit to 3D")
+        a.set_xlabel(r"$\Gamma$")
+        a.set_ylabel(label)
+    ax[0].plot([2], [0.25], "s", color="C3", label="paper")
+    ax[1].plot([2], [0.16], "s", color="C3", label="paper")
+    ax[1].set_yscale("log")
+    ax[0].legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def pdfs(data: dict, path: str) -> str:
+    """One panel per Gamma: the 3D axial displacement histograms stored in the file (steps)
+    and the fitted 2D model's PDFs (lines) at the same tau, in d."""
+    plt = _plt()
+    rows = data["gammas"]
+    n = len(rows)
+    cols = min(4, n)
+    nr = int(np.ceil(n / cols))
+    fig, axes = plt.subplots(nr, cols, figsize=(3.2 * cols, 2.6 * nr), squeeze=False)
+    for a, r in zip(axes.flat, rows):
+        p = model.model_params(r["F"], r["V"], r["gamma_friction"], r["tau_noise"])
+        for k, h in enumerate(r.get("pdf_3d", [])):
+            edges = np.linspace(h["lo"], h["hi"], len(h["density"]) + 1)
+            a.stairs(h["density"], edges, color=f"C{k}", label=f"3D {h['tau']:.3g} t0")
+            x = np.linspace(h["lo"], h["hi"], 300)
+            a.plot(x, model.axial_pdf(p, h["tau"], x), color=f"C{k}", lw=1, ls="--")
+        a.set_yscale("log")
+        a.set_title(rf"$\Gamma$ = {r['gamma']:g}", fontsize=9)
+        a.set_xlabel(r"$\Delta x_\parallel$ (d)")
+    for a in list(axes.flat)[n:]:
+        a.axis("off")
+    axes.flat[0].legend(fontsize=6)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def all_figures(data: dict, outdir: str, overwrite: bool = False) -> list:
+    """Write calibration_drive.png and calibration_pdfs.png into ``outdir``."""
+    os.makedirs(outdir, exist_ok=True)
+    paths = [os.path.join(outdir, n) for n in ("calibration_drive.png", "calibration_pdfs.png")]
+    for p in paths:
+        if os.path.exists(p) and not overwrite:
+            raise FileExistsError(f"output {p} exists; pass --overwrite to replace it")
+    return [drive_vs_gamma(data, paths[0]), pdfs(data, paths[1])]

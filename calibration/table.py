@@ -1,0 +1,139 @@
+"""Build a calibration table (the file read by reduced2d.drive_table) from a 3D sweep."""
+from __future__ import annotations
+
+import math
+import time
+from importlib.metadata import PackageNotFoundError, version
+
+import numpy as np
+
+from reduced2d import drive_table
+
+from . import fit, model, targets
+from .units import ReducedUnits
+
+DEFAULT_TAUS_S = (0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0)
+PDF_TAUS_S = (0.05, 0.5, 5.0)
+PDF_BINS = 24
+# reduced name -> (SI name, dimension of calibration.units)
+SI_NAMES = {"F": ("F_N", "force"), "V": ("V_N2", "force_variance"),
+            "gamma_friction": ("gamma_friction_kg_s", "friction"), "tau_noise": ("tau_noise_s", "time"),
+            "drift": ("drift_m_s", "velocity"), "diffusivity": ("diffusivity_m2_s", "diffusion"),
+            "perpendicular_variance": ("perpendicular_variance_N2", "force_variance"),
+            "torque_variance": ("torque_variance_N2m2", "torque_variance"),
+            "rotational_diffusion": ("rotational_diffusion_rad2_s", "rate")}
+
+
+def units_of_sweep(config: dict) -> ReducedUnits:
+    """Reduced units of the rod of a bouncing3d sweep: d = its diameter, m = its mass."""
+    from bouncing3d.engine import G_M_S2
+    rod = config["base"]["rod"]
+    return ReducedUnits(length_m=float(rod["diameter_m"]), mass_kg=float(rod["mass_kg"]), g_m_s2=G_M_S2)
+
+
+def si_block(row: dict, units: ReducedUnits) -> dict:
+    """SI values (and errors) of a row's reduced values."""
+    out = {}
+    for k, (name, dim) in SI_NAMES.items():
+        if row.get(k) is None:
+            continue
+        out[name] = units.to_si(row[k], dim)
+        if row.get(k + "_err") is not None:
+            out[name + "_err"] = units.to_si(row[k + "_err"], dim)
+    return out
+
+
+def _histograms(tracks, units, taus_s=PDF_TAUS_S, bins=PDF_BINS) -> list:
+    """3D axial displacement histograms at a few tau, for the PDF figure (reduced units)."""
+    out = []
+    for tau_s in taus_s:
+        lag = int(tracks.lags([units.to_reduced(tau_s, "time")])[0])
+        x = targets.pooled_parallel(tracks, lag)
+        lo, hi = np.percentile(x, [0.05, 99.95])
+        dens, edges = np.histogram(x, bins, (lo, hi), density=True)
+        out.append({"tau": lag * tracks.dt, "lo": float(edges[0]), "hi": float(edges[-1]),
+                    "density": [float(f"{d:.4g}") for d in dens]})
+    return out
+
+
+def _round(obj, digits=6):
+    if isinstance(obj, float):
+        return float(f"{obj:.{digits}g}") if math.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: _round(v, digits) for k, v in obj.items()}
+    if isinstance(obj, list):
+        return [_round(v, digits) for v in obj]
+    return obj
+
+
+def _versions():
+    out = {}
+    for pkg in ("polarrods", "numpy", "scipy"):
+        try:
+            out[pkg] = version(pkg)
+        except PackageNotFoundError:
+            out[pkg] = "unknown"
+    return out
+
+
+def fit_sweep(config: dict, runs: dict, settings_s: dict, gammas=None, progress=None,
+              provenance: dict | None = None) -> dict:
+    """Calibration table of a sweep: ``config`` and ``runs`` as bouncing3d.io.read returns
+    them; ``settings_s`` the FitSettings arguments with taus_s, perp_tau_max_s and
+    turn_tau_min_s in seconds (the rest in reduced units); ``gammas`` the ones to fit
+    (None: all). Returns the file's contents (validated by reduced2d.drive_table)."""
+    units = units_of_sweep(config)
+    kw = dict(settings_s)
+    taus_s = tuple(kw.pop("taus_s", DEFAULT_TAUS_S))
+    perp_s, turn_s = kw.pop("perp_tau_max_s", 0.1), kw.pop("turn_tau_min_s", 0.1)
+    settings = fit.FitSettings(taus=tuple(units.to_reduced(np.array(taus_s), "time")),
+                               perp_tau_max=units.to_reduced(perp_s, "time"),
+                               turn_tau_min=units.to_reduced(turn_s, "time"), **kw)
+    available = sorted(runs)
+    if gammas is None:
+        gammas = available
+    for g in gammas:
+        if not any(abs(g - a) < 1e-9 for a in available):
+            raise ValueError(f"gamma={g:g} is not in the sweep (it has {', '.join(f'{a:g}' for a in available)})")
+    omega = 2 * math.pi * float(config["base"]["frequency_hz"])
+    rows, excluded = [], []
+    for g in gammas:
+        key = min(available, key=lambda a: abs(a - g))
+        tracks = targets.from_bouncing3d(runs[key], units)
+        plate_speed = units.to_reduced(g * units.g_m_s2 / omega, "velocity")
+        row = {"gamma": float(g), **fit.fit_gamma(tracks, settings, plate_speed)}
+        row.pop("statistics", None)
+        if "excluded" in row:
+            excluded.append(row)
+        else:
+            row["pdf_3d"] = _histograms(tracks, units)
+            row["misfit"] = _round(row["misfit"], 4)
+            row["si"] = si_block(row, units)
+            rows.append(row)
+        if progress:
+            progress(1)
+    data = {"schema": drive_table.SCHEMA, "schema_version": drive_table.SCHEMA_VERSION,
+            "units": {"system": "reduced", **units.to_dict()},
+            "fitted": list(settings.free),
+            "fixed": {k: getattr(settings, k) for k in ("gamma_friction", "tau_noise")
+                      if k not in settings.free},
+            "distance": ("chi2 = sum over tau of ((mean_2D - mean_3D)/se)^2 + ((sd_2D - sd_3D)/se)^2 "
+                         "of the axial displacement, se = bootstrap standard errors over seeds"),
+            "taus_s": list(taus_s), "settings": {**settings.to_dict(), "taus_s": list(taus_s),
+                                                 "perp_tau_max_s": perp_s, "turn_tau_min_s": turn_s},
+            "gammas": rows, "excluded": excluded,
+            "provenance": {"created": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+                           "versions": _versions(), "sweep": _sweep_summary(config),
+                           **(provenance or {})}}
+    data = _round(data)
+    drive_table.validate(data, "the new calibration")
+    return data
+
+
+def _sweep_summary(config: dict) -> dict:
+    base = config.get("base", {})
+    return {"gammas": config.get("gammas"), "seeds": config.get("seeds"),
+            "duration_s": base.get("duration_s"), "frame_rate_hz": base.get("frame_rate_hz"),
+            "frequency_hz": base.get("frequency_hz"), "rod": base.get("rod"),
+            "settings": base.get("settings"), "tie_break": base.get("tie_break"),
+            "tilt_rad": base.get("tilt_rad")}
