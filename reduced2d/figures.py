@@ -136,10 +136,17 @@ def run_title(model, time_range=None):
 
 # ---------------------------------------------------------------- figures
 
+def snapshot_size(radius):
+    """Side (inches) of a snapshot: 5, or R/10 for large containers (about 10 pixels per d at 200 dpi)."""
+    return max(5.0, radius / 10.0)
+
+
 @styled
-def rods_figure(positions, theta, radius, aspect_ratio, title="", size=5.0):
+def rods_figure(positions, theta, radius, aspect_ratio, title="", size=None):
     """Rods (positions (N, 2) in d, theta (N,) rad) in the container of radius R (d), heavy ends
-    dark, on a square figure of ``size`` inches; returns (Figure, RodsArtist)."""
+    dark, on a square figure of ``size`` inches (default :func:`snapshot_size`); returns
+    (Figure, RodsArtist)."""
+    size = snapshot_size(radius) if size is None else size
     fig = Figure(figsize=(size, size), layout="constrained")
     ax = fig.add_subplot()
     rods = draw_rods(ax, positions, theta, radius, aspect_ratio)
@@ -147,7 +154,7 @@ def rods_figure(positions, theta, radius, aspect_ratio, title="", size=5.0):
     return fig, rods
 
 
-def snapshot_figure(positions, theta, radius, aspect_ratio, title="", size=5.0):
+def snapshot_figure(positions, theta, radius, aspect_ratio, title="", size=None):
     """Snapshot of the rods as in Fig. 2a,b; arguments as :func:`rods_figure`."""
     return rods_figure(positions, theta, radius, aspect_ratio, title, size)[0]
 

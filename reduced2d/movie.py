@@ -66,7 +66,8 @@ def partial_path(out_path):
 
 def write_movie(trajectory_path, out_path, every=1, fps=20, dpi=100, progress=True, overwrite=False):
     """Write a movie of every ``every``-th frame of a trajectory to ``out_path`` (.gif or .mp4)
-    at ``fps`` frames per second and ``dpi`` (a 6 x 6 inch frame: 600 x 600 pixels at 100 dpi).
+    at ``fps`` frames per second and ``dpi``; frames are squares of
+    :func:`~reduced2d.figures.snapshot_size` inches (500 x 500 pixels at 100 dpi for R <= 50 d).
 
     Shows a progress bar on a terminal when ``progress``. Returns the number of frames written.
     Raises ParameterError for bad options or a trajectory without frames, FileExistsError if
@@ -96,7 +97,7 @@ def record(f, writer, out_path, every, dpi, progress):
         raise ParameterError(f"{f.filename} has no frames")
     model = trajectory_model(f)
     fig, artist = rods_figure(positions[0], angles[0], model["radius"], model["aspect_ratio"],
-                              run_title(model, (times[0], times[0])), size=6.0)
+                              run_title(model, (times[0], times[0])))
     fig.canvas.draw()
     fig.set_layout_engine("none")  # keep the axes still while the title changes
     bar = tqdm(frames, unit="frame", disable=not (progress and sys.stderr.isatty()), file=sys.stderr)
