@@ -39,6 +39,8 @@ STYLE = {
 FIGURE_NAMES = ("snapshot", "radial_density", "number_fluctuations", "velocity_field",
                 "velocity_correlation", "velocity_orientation")
 LINE_SIZE = (3.6, 2.8)
+#: Half-width of a container plot in units of R.
+MARGIN = 1.03
 
 
 def styled(draw):
@@ -100,11 +102,11 @@ class RodsArtist:
         self.heavy.set_verts(heavy)
 
 
-def draw_container(ax, radius, margin=1.03):
+def draw_container(ax, radius):
     """The wall circle of radius R (d) centred at the origin, square limits and axis labels."""
     ax.add_patch(Circle((0.0, 0.0), radius, fill=False, edgecolor="black", linewidth=1.0, zorder=4))
-    ax.set_xlim(-margin * radius, margin * radius)
-    ax.set_ylim(-margin * radius, margin * radius)
+    ax.set_xlim(-MARGIN * radius, MARGIN * radius)
+    ax.set_ylim(-MARGIN * radius, MARGIN * radius)
     ax.set_aspect("equal")
     ax.set_xlabel(r"$x/d$")
     ax.set_ylabel(r"$y/d$")
@@ -113,8 +115,8 @@ def draw_container(ax, radius, margin=1.03):
 def draw_rods(ax, positions, theta, radius, aspect_ratio):
     """Container and rods (positions (N, 2) in d, theta (N,) rad) on ``ax``; returns the RodsArtist."""
     draw_container(ax, radius)
-    # edges about 1/15 of a rod diameter wide, whatever the container size
-    edge = min(0.4, 72.0 * ax.figure.get_figwidth() / (2.06 * radius) / 15.0)
+    points_per_d = 72.0 * ax.figure.get_figwidth() / (2.0 * MARGIN * radius)
+    edge = min(0.4, points_per_d / 15.0)  # outlines at most 1/15 of a rod diameter wide
     rods = RodsArtist(ax, aspect_ratio, edge_width=edge)
     rods.update(positions, theta)
     return rods
@@ -200,15 +202,15 @@ def number_fluctuations_figure(n, delta_n, slope, intercept, slope_error, fitted
     rest = ~fitted & (n > 0) & (delta_n > 0)
     if rest.any():
         ax.loglog(n[rest], delta_n[rest], "o", color="black", markerfacecolor="white", label="not fitted")
-    if np.isfinite(slope) and fitted.any():
+    if fitted.any():
         line = np.geomspace(n[fitted].min(), n[fitted].max(), 50)
-        ax.loglog(line, np.exp(intercept) * line ** slope, "-", color="tab:red",
-                  label=rf"fit: slope ${slope:.3f} \pm {slope_error:.3f}$")
+        if np.isfinite(slope):
+            ax.loglog(line, np.exp(intercept) * line ** slope, "-", color="tab:red",
+                      label=rf"fit: slope ${slope:.3f} \pm {slope_error:.3f}$")
         n0, d0 = n[fitted][0], delta_n[fitted][0]
-        guide = np.geomspace(n0, n[fitted].max(), 50)
         for (value, text, style) in ((REFERENCE_SLOPES["sqrt_n"], r"$n^{1/2}$", "--"),
                                      (REFERENCE_SLOPES["toner_tu"], r"$n^{7/12}$", ":")):
-            ax.loglog(guide, d0 * (guide / n0) ** value, style, color="0.35", linewidth=1.0, label=text)
+            ax.loglog(line, d0 * (line / n0) ** value, style, color="0.35", linewidth=1.0, label=text)
     ax.legend(loc="upper left")
     plain_log_labels(ax)
     ax.set_xlabel(r"mean number of rods $n$")
