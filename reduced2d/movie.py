@@ -11,10 +11,12 @@ import math
 import os
 import shutil
 import sys
+from io import BytesIO
 from pathlib import Path
 
 import matplotlib
-from matplotlib.animation import FFMpegWriter, PillowWriter
+from matplotlib.animation import AbstractMovieWriter, FFMpegWriter
+from PIL import Image
 from tqdm import tqdm
 
 from . import trajectory
@@ -22,6 +24,29 @@ from .figures import STYLE, rods_figure, run_title
 from .params import ParameterError
 
 FORMATS = (".gif", ".mp4")
+#: Colours in the GIF palette, taken from the first frame and shared by all frames.
+GIF_COLOURS = 64
+
+
+class GifWriter(AbstractMovieWriter):
+    """GIF writer (Pillow) that keeps each frame as a palette image of one byte per pixel, all
+    frames sharing the first frame's palette (no dithering, so still regions do not flicker)."""
+
+    def setup(self, fig, outfile, dpi=None):
+        super().setup(fig, outfile, dpi)
+        self._frames, self._palette = [], None
+
+    def grab_frame(self, **savefig_kwargs):
+        buf = BytesIO()
+        self.fig.savefig(buf, **{**savefig_kwargs, "format": "rgba", "dpi": self.dpi})
+        rgb = Image.frombuffer("RGBA", self.frame_size, buf.getbuffer(), "raw", "RGBA", 0, 1).convert("RGB")
+        if self._palette is None:
+            self._palette = rgb.quantize(colors=GIF_COLOURS)
+        self._frames.append(rgb.quantize(palette=self._palette, dither=Image.Dither.NONE))
+
+    def finish(self):
+        self._frames[0].save(self.outfile, save_all=True, append_images=self._frames[1:],
+                             duration=round(1000 / self.fps), loop=0)
 
 
 def check_movie_options(out_path, every, fps, dpi):
@@ -46,10 +71,10 @@ def ffmpeg_executable():
 
 
 def movie_writer(out_path, fps):
-    """A matplotlib writer for ``out_path`` (.gif: Pillow; .mp4: ffmpeg) and the rcParams it
+    """A matplotlib writer for ``out_path`` (.gif: GifWriter; .mp4: ffmpeg) and the rcParams it
     needs; ParameterError for MP4 without ffmpeg."""
     if Path(out_path).suffix.lower() == ".gif":
-        return PillowWriter(fps=fps), {}
+        return GifWriter(fps=fps), {}
     exe = ffmpeg_executable()
     if exe is None:
         raise ParameterError(f"{out_path}: MP4 needs ffmpeg; install imageio-ffmpeg "

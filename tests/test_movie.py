@@ -36,6 +36,10 @@ def test_gif_has_one_frame_per_selected_step(short_run, tmp_path, every, frames)
         assert gif.size == (200, 200)
         if frames > 1:
             assert gif.info["duration"] == 100
+            first = np.asarray(gif.convert("L"))
+            gif.seek(frames - 1)
+            last = np.asarray(gif.convert("L"))
+            assert np.any(first[50:] != last[50:])   # the rods turned, not only the title
     assert [p.name for p in tmp_path.iterdir()] == ["m.gif"]
 
 
@@ -79,4 +83,4 @@ def test_not_a_trajectory(tmp_path):
     bad.write_text("no")
     with pytest.raises(trajectory.NotOurFileError):
         movie.write_movie(bad, tmp_path / "m.gif", progress=False)
-    assert not (tmp_path / "m.gif").exists()
+    assert [p.name for p in tmp_path.iterdir()] == ["x.h5"]   # no partial movie left
