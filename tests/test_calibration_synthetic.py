@@ -1,0 +1,139 @@
+"""The 2D free rod's exact statistics against its own simulation, and the synthetic round
+trip: tracks made by reduced2d's kernel with known F, V, gamma are fitted back."""
+import functools
+
+import numpy as np
+import pytest
+from scipy.integrate import quad
+
+from calibration import fit, model, targets
+from reduced2d.params import RunParams
+from reduced2d.single import (free_rod_tracks, stationary_axial_moments,
+                              stationary_heading_variance, stationary_perpendicular_variance)
+
+SAMPLE = 0.23          # t0; 23 steps of 0.01, incommensurate with tau_xi = 0.6 (all phases)
+
+
+@functools.lru_cache(maxsize=None)
+def free_tracks(F, V, gamma, tau_noise, n_rods=256, n_samples=800, dt=0.01, seed=1,
+                discard=10.0, perpendicular_variance=0.0, torque_variance=0.0):
+    """targets.Tracks of free 2D rods from reduced2d.single.free_rod_tracks, the first
+    ``discard`` t0 (the transient from rest) dropped."""
+    p = model.model_params(F, V, gamma, tau_noise, perpendicular_variance, torque_variance)
+    t, pos, ang = free_rod_tracks(p, RunParams(dt=dt), n_rods, SAMPLE, n_samples, seed=seed)
+    k = int(np.ceil(discard / SAMPLE))
+    return targets.from_free_rods(t[k:] - t[k], pos[k:], ang[k:])
+
+
+def spectral_variance(V, gamma, tau_xi, tau):
+    """int S_f |H|^2 (2 - 2 cos w tau) / w^2 dw / 2 pi, S_f = V tau_xi sinc^2(w tau_xi / 2)."""
+    f = lambda w: (V * tau_xi * np.sinc(w * tau_xi / 2 / np.pi) ** 2 / (gamma ** 2 + w ** 2)
+                   * (2 - 2 * np.cos(w * tau)) / w ** 2 / np.pi)
+    return quad(f, 0, np.inf, limit=4000, epsabs=0, epsrel=1e-10)[0]
+
+
+@pytest.mark.parametrize("V,gamma,tau_xi", [(0.16, 2.0, 0.6), (0.01, 0.3, 1.5), (1.0, 20.0, 0.05)])
+def test_stationary_variance_equals_the_spectral_integral(V, gamma, tau_xi):
+    taus = np.array([0.05, 0.6, 1.0, 7.3, 40.0])
+    _, var = stationary_axial_moments(model.model_params(0.1, V, gamma, tau_xi), taus)
+    ref = [spectral_variance(V, gamma, tau_xi, t) for t in taus]
+    np.testing.assert_allclose(var, ref, rtol=2e-6)
+
+
+def test_long_tau_limit_is_diffusive_with_V_tau_xi_over_gamma_squared():
+    p = model.model_params(0.1, 0.05, 1.5, 0.6)
+    taus = np.array([2000.0, 4000.0])
+    _, var = stationary_axial_moments(p, taus)
+    slope = (var[1] - var[0]) / (taus[1] - taus[0])
+    assert slope == pytest.approx(0.05 * 0.6 / 1.5 ** 2, rel=1e-9)
+
+
+def _per_rod(tracks, lag, which):
+    """Per-rod statistic; variances about the mean over all rods (a rod's own mean over a
+    short track would bias them low at long lags)."""
+    d = [targets.displacements(p, h, lag) for p, h in zip(tracks.positions, tracks.headings)]
+    pooled = np.mean([a.mean() for a, _, _ in d])
+    return np.array([{"mean": a.mean(), "var_par": ((a - pooled) ** 2).mean(),
+                      "var_perp": (b * b).mean(), "turn": (t * t).mean()}[which] for a, b, t in d])
+
+
+@pytest.mark.parametrize("lag", [1, 5, 20, 100])
+def test_axial_moments_match_free_rod_simulation(lag):
+    F, V, g, tx = 0.06, 0.02, 1.0, 0.6
+    tr = free_tracks(F, V, g, tx)
+    tau = lag * tr.dt
+    mean, var = stationary_axial_moments(model.model_params(F, V, g, tx), [tau])
+    for which, theory in (("mean", mean[0]), ("var_par", var[0])):
+        x = _per_rod(tr, lag, which)
+        sem = x.std(ddof=1) / np.sqrt(x.size)
+        assert sem < 0.05 * theory                 # the comparison is sharp enough to fail
+        assert abs(x.mean() - theory) < 4 * sem, (which, x.mean(), theory, sem)
+
+
+@pytest.mark.parametrize("lag", [2, 20, 100])
+def test_optional_noise_terms_match_free_rod_simulation(lag):
+    """Each term alone (with both on, the turning axis mixes the axial noise into the
+    perpendicular displacement, which the fixed-axis formula leaves out on purpose)."""
+    g, tx = 1.0, 0.6
+    perp = free_tracks(0.0, 0.0, g, tx, perpendicular_variance=0.01, seed=3)
+    turn = free_tracks(0.0, 0.0, g, tx, torque_variance=0.003, seed=4)
+    tau = lag * perp.dt
+    for tr, which, theory in (
+            (perp, "var_perp", stationary_perpendicular_variance(
+                model.model_params(0, 0, g, tx, perpendicular_variance=0.01), [tau])[0]),
+            (turn, "turn", stationary_heading_variance(
+                model.model_params(0, 0, g, tx, torque_variance=0.003), [tau])[0])):
+        x = _per_rod(tr, lag, which)
+        sem = x.std(ddof=1) / np.sqrt(x.size)
+        assert sem < 0.06 * theory
+        assert abs(x.mean() - theory) < 4 * sem, (which, x.mean(), theory, sem)
+
+
+def test_mixture_cdf_is_a_distribution_with_the_model_moments():
+    p = model.model_params(0.1, 0.05, 1.0, 0.6)
+    tau = 0.9
+    mean, sd = model.axial_mean_sd(p, [tau])
+    x = np.linspace(mean[0] - 12 * sd[0], mean[0] + 12 * sd[0], 20001)
+    pdf = model.axial_pdf(p, tau, x)
+    assert np.trapezoid(pdf, x) == pytest.approx(1, abs=1e-8)
+    assert np.trapezoid(pdf * x, x) == pytest.approx(mean[0], rel=1e-8)
+    assert np.sqrt(np.trapezoid(pdf * (x - mean[0]) ** 2, x)) == pytest.approx(sd[0], rel=1e-7)
+    np.testing.assert_allclose(np.gradient(model.axial_cdf(p, tau, x), x), pdf, atol=1e-3 * pdf.max())
+
+
+TRUE = {"F": 0.06, "V": 0.02, "gamma_friction": 1.0}
+TAUS = (0.23, 0.69, 1.38, 2.76, 6.9, 13.8, 27.6)
+
+
+@functools.lru_cache(maxsize=None)
+def _round_trip(seed):
+    tr = free_tracks(TRUE["F"], TRUE["V"], TRUE["gamma_friction"], 0.6, n_rods=128, seed=seed)
+    return fit.fit_gamma(tr, fit.FitSettings(taus=TAUS, tau_noise=0.6, n_boot=40))
+
+
+@pytest.mark.parametrize("seed", [11, 12])
+def test_synthetic_round_trip_recovers_F_V_gamma_within_errors(seed):
+    row = _round_trip(seed)
+    for k, true in TRUE.items():
+        err = row[k + "_err"]
+        assert 0 < err < 0.25 * true, (k, err)          # errors small enough to mean something
+        assert abs(row[k] - true) < 3 * err, (k, row[k], true, err)
+    assert row["tau_noise"] == 0.6 and row["tau_noise_err"] is None
+    assert row["chi2"] < 3 * row["dof"]
+    assert max(m["ks"] for m in row["misfit"]) < 0.02
+
+
+def test_a_wrong_fixed_noise_time_is_seen_in_the_misfit():
+    tr = free_tracks(TRUE["F"], TRUE["V"], TRUE["gamma_friction"], 0.6, n_rods=128, seed=11)
+    right = _round_trip(11)
+    wrong = fit.fit_gamma(tr, fit.FitSettings(taus=TAUS, free=("F", "V"), gamma_friction=8.0,
+                                              tau_noise=0.6, n_boot=5))
+    assert wrong["chi2"] > 10 * right["chi2"]
+
+
+def test_phase_locked_seeds_exclude_the_gamma():
+    tr = free_tracks(TRUE["F"], TRUE["V"], TRUE["gamma_friction"], 0.6, n_rods=16, n_samples=400, seed=5)
+    row = fit.fit_gamma(tr, fit.FitSettings(taus=TAUS[:4], n_boot=5), plate_speed=10.0)
+    assert row["locked_seeds"] == 16 and "phase-locked" in row["excluded"] and "F" not in row
+    kept = fit.fit_gamma(tr, fit.FitSettings(taus=TAUS[:4], n_boot=5), plate_speed=0.1)
+    assert kept["locked_seeds"] == 0 and "excluded" not in kept
