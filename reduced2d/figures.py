@@ -243,9 +243,10 @@ def velocity_field_figure(centres, velocity, vorticity, radius, box, title="", s
     x, y = np.meshgrid(centres, centres, indexing="ij")
     vx, vy = velocity[..., 0], velocity[..., 1]
     speed_ref = arrow_scale(np.hypot(vx, vy))
-    quiver = ax.quiver(x, y, vx, vy, angles="xy", scale_units="xy", pivot="middle", scale=speed_ref / (0.9 * box),
-                       width=0.0025 * min(1.0, 30.0 / len(centres)) ** 0.5, headwidth=3.5,
-                       color="black", zorder=3)
+    # the reference speed spans 0.9 box; shafts thin out on fine grids
+    quiver = ax.quiver(x, y, vx, vy, angles="xy", scale_units="xy", pivot="middle",
+                       scale=speed_ref / (0.9 * box), width=0.0025 * min(1.0, 30.0 / len(centres)) ** 0.5,
+                       headwidth=3.5, color="black", zorder=3)
     ax.quiverkey(quiver, 0.80, 1.015, speed_ref, f"{speed_ref:.2g} $d/t_0$", labelpos="E",
                  coordinates="axes")
     ax.set_title(title, loc="left")
