@@ -37,8 +37,8 @@ def test_below_gamma_one_the_rod_never_leaves_the_plate_nor_moves(gamma):
 @pytest.mark.parametrize("gamma", [2.0, 3.0])
 def test_inelastic_rod_takes_off_when_the_plate_acceleration_is_minus_g(gamma):
     """e = 0: the rod sticks on landing and leaves when g_eff changes sign, at
-    the phase asin(1/Gamma).  Detection is at the end of a step (2.7 degrees at
-    75 Hz and 1e-4 s), hence the one-sided window of 4 degrees."""
+    the phase asin(1/Gamma).  Detection is at the end of a step (1.35 degrees at
+    75 Hz and 5e-5 s), hence a one-sided window of 4 degrees."""
     r = simulate(RunConfig(gamma=gamma, duration_s=0.5, seeds=(1,), rod=Rod(restitution=0.0)))[0]
     phase_deg = np.degrees((2 * np.pi * 75.0 * r.liftoff_t_s) % (2 * np.pi))
     expected = np.degrees(np.arcsin(1 / gamma))
