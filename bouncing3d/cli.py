@@ -228,7 +228,8 @@ def main(argv=None) -> int:
     a = build_parser().parse_args(argv)
     try:
         a.func(a)
-    except (ValueError, FileExistsError, FileNotFoundError, OSError, TypeError) as e:
+    except (ValueError, FileExistsError, FileNotFoundError, OSError, TypeError,
+            RuntimeError) as e:
         print(f"rods-bounce {a.cmd}: error: {e}", file=sys.stderr)
         return 2
     return 0

@@ -237,6 +237,9 @@ def simulate(config: RunConfig, progress=None) -> list[RunResult]:
     wall = time.perf_counter() - t0
     if not np.all(np.isfinite(com)):
         raise FloatingPointError("non-finite rod position in the simulation")
+    if np.abs(com[:, :, :2]).max() > st.plate_half_width_m - rod.length_m:
+        raise RuntimeError("a rod reached the edge of the plate: raise "
+                           f"plate_half_width_m (now {st.plate_half_width_m:g} m) or shorten the run")
     out = []
     for i, s in enumerate(config.seeds):
         a = np.array(imp[i], float).reshape(-1, 4)

@@ -100,3 +100,10 @@ def test_bad_settings_are_refused_by_name():
         RunConfig(gamma=-1.0, duration_s=1.0)
     with pytest.raises(ValueError, match="frame_rate_hz"):
         RunConfig(gamma=1.0, duration_s=1.0, frame_rate_hz=3000.0)
+
+
+def test_a_rod_at_the_edge_of_the_plate_is_an_error():
+    cfg = RunConfig(gamma=0.5, duration_s=0.01, seeds=(0, 1), spacing_m=1.0,
+                    settings=EngineSettings(plate_half_width_m=0.5))
+    with pytest.raises(RuntimeError, match="plate_half_width_m"):
+        simulate(cfg)
