@@ -99,6 +99,23 @@ def _text(summary):
     return "\n".join(lines)
 
 
+def _sweep_provenance(path):
+    """Name, checksum, creation time and versions of the sweep file."""
+    import hashlib
+    import h5py
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    with h5py.File(path, "r") as f:
+        attrs = {k: f.attrs[k] for k in ("created", "versions") if k in f.attrs}
+    out = {"sweep_file": os.path.basename(path), "sweep_sha256": h.hexdigest(),
+           "sweep_created": str(attrs.get("created", ""))}
+    if "versions" in attrs:
+        out["sweep_versions"] = json.loads(attrs["versions"])
+    return out
+
+
 def cmd_run(a):
     from bouncing3d import io
     from reduced2d import drive_table
@@ -143,7 +160,7 @@ def cmd_run(a):
     from tqdm import tqdm
     bar = tqdm(total=len(gammas or runs), unit="Gamma", disable=not sys.stderr.isatty())
     prov = {"command": "rods-calibrate " + " ".join(shlex.quote(x) for x in a.argv),
-            "sweep_file": os.path.abspath(sweep)}
+            **_sweep_provenance(sweep)}
     data = table.fit_sweep(config, runs, settings, gammas, progress=bar.update, provenance=prov)
     bar.close()
     drive_table.write(a.out, data, overwrite=a.overwrite)

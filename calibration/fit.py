@@ -169,13 +169,18 @@ def fit_gamma(tracks: targets.Tracks, settings: FitSettings, plate_speed: float 
     mom = targets.seed_moments(tracks, settings.taus)
     taus = mom.taus
     drifts = mom.drifts()
-    locked = int(np.sum(drifts < settings.locked_speed * plate_speed)) if plate_speed else 0
-    row = {"n_seeds": mom.n_seeds, "locked_seeds": locked,
+    is_locked = drifts < settings.locked_speed * plate_speed if plate_speed else np.zeros(drifts.size, bool)
+    locked = int(np.sum(is_locked))
+    row = {"n_seeds": mom.n_seeds, "locked_seeds": locked, "dropped_seeds": [],
            "seed_drifts": [float(v) for v in drifts]}
     if locked > mom.n_seeds / 2:
         row["excluded"] = (f"{locked} of {mom.n_seeds} seeds phase-locked (drift below "
                            f"{settings.locked_speed} A w): no drive to calibrate")
         return row
+    if locked:      # a rod locked in a flat periodic bounce is not the drifting rod of the 2D model
+        row["dropped_seeds"] = [int(sd) for sd, lk in zip(tracks.seeds, is_locked) if lk]
+        keep = np.flatnonzero(~is_locked)
+        mom, tracks = mom.subset(keep), tracks.subset(keep)
     rng = np.random.default_rng(settings.seed)
     resamples = targets.bootstrap(mom, settings.n_boot, rng)
     stat = mom.pooled()

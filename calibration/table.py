@@ -43,10 +43,16 @@ def si_block(row: dict, units: ReducedUnits) -> dict:
     return out
 
 
-def _histograms(tracks, units, taus_s=PDF_TAUS_S, bins=PDF_BINS) -> list:
-    """3D axial displacement histograms at a few tau, for the PDF figure (reduced units)."""
+def _pdf_taus(taus_s):
+    """The fit's taus nearest (in log) to each of PDF_TAUS_S, without repeats."""
+    t = np.asarray(taus_s, float)
+    return sorted({float(t[np.argmin(np.abs(np.log(t / x)))]) for x in PDF_TAUS_S})
+
+
+def _histograms(tracks, units, taus_s, bins=PDF_BINS) -> list:
+    """3D axial displacement histograms at a few of the fit's tau, for the PDF figure."""
     out = []
-    for tau_s in taus_s:
+    for tau_s in _pdf_taus(taus_s):
         lag = int(tracks.lags([units.to_reduced(tau_s, "time")])[0])
         x = targets.pooled_parallel(tracks, lag)
         lo, hi = np.percentile(x, [0.05, 99.95])
@@ -106,7 +112,7 @@ def fit_sweep(config: dict, runs: dict, settings_s: dict, gammas=None, progress=
         if "excluded" in row:
             excluded.append(row)
         else:
-            row["pdf_3d"] = _histograms(tracks, units)
+            row["pdf_3d"] = _histograms(tracks, units, taus_s)
             row["misfit"] = _round(row["misfit"], 4)
             row["si"] = si_block(row, units)
             rows.append(row)

@@ -35,6 +35,11 @@ class Tracks:
     def n(self) -> int:
         return len(self.positions)
 
+    def subset(self, idx) -> "Tracks":
+        """The rods ``idx`` only."""
+        return Tracks(self.dt, [self.positions[i] for i in idx], [self.headings[i] for i in idx],
+                      [self.seeds[i] for i in idx])
+
     def lags(self, taus) -> np.ndarray:
         """Whole numbers of frames nearest to ``taus`` [t0]; ValueError if one is < 1 frame or
         longer than a fifth of the shortest track."""
@@ -104,6 +109,12 @@ class SeedMoments:
         return {"mean_par": m1, "sd_par": np.sqrt(var),
                 "var_perp": np.maximum(self.perp2[idx].sum(0) / n - q1 ** 2, 0.0),
                 "msd_turn": self.turn2[idx].sum(0) / n}
+
+    def subset(self, idx) -> "SeedMoments":
+        """The moments of the seeds ``idx`` only."""
+        idx = np.asarray(idx)
+        return SeedMoments(self.taus, *(getattr(self, k)[idx] for k in
+                                        ("count", "par1", "par2", "perp1", "perp2", "turn2")))
 
     def drifts(self) -> np.ndarray:
         """Mean parallel velocity of each seed [d/t0] at the shortest lag, (n_seeds,)."""

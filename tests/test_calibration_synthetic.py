@@ -137,3 +137,17 @@ def test_phase_locked_seeds_exclude_the_gamma():
     assert row["locked_seeds"] == 16 and "phase-locked" in row["excluded"] and "F" not in row
     kept = fit.fit_gamma(tr, fit.FitSettings(taus=TAUS[:4], n_boot=5), plate_speed=0.1)
     assert kept["locked_seeds"] == 0 and "excluded" not in kept
+
+
+def test_a_minority_of_locked_seeds_is_left_out_of_the_fit():
+    tr = free_tracks(TRUE["F"], TRUE["V"], TRUE["gamma_friction"], 0.6, n_rods=16, n_samples=400, seed=5)
+    still = np.zeros_like(tr.positions[0])
+    mixed = targets.Tracks(tr.dt, tr.positions + [still, still], tr.headings + [tr.headings[0]] * 2,
+                           list(range(18)))
+    s = fit.FitSettings(taus=TAUS[:4], n_boot=5)
+    clean = fit.fit_gamma(tr, s, plate_speed=0.2)
+    row = fit.fit_gamma(mixed, s, plate_speed=0.2)
+    assert row["locked_seeds"] == 2 and row["dropped_seeds"] == [16, 17]
+    assert row["F"] == clean["F"] and row["V"] == clean["V"]
+    kept = fit.fit_gamma(mixed, s)             # no plate speed: nothing is called locked
+    assert kept["drift"] < 0.95 * clean["drift"]
