@@ -66,8 +66,7 @@ def main(argv=None):
     jobs = [(n, 3.0, a.duration, a.seeds) for n in VARIANTS]
     jobs += [(n, 0.8, a.duration / 2, a.seeds) for n in
              ("default", "probe_settings_no_rolling_friction_low_threshold", "no_rolling_friction")]
-    with ProcessPoolExecutor(a.workers, mp_context=mp.get_context("spawn"),
-                             max_tasks_per_child=1) as ex:
+    with ProcessPoolExecutor(a.workers, mp_context=mp.get_context("spawn")) as ex:
         rows = list(ex.map(measure, jobs))
     drops = {}
     for label, rod, st in (("default", Rod(), EngineSettings()),

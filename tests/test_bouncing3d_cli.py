@@ -118,3 +118,20 @@ def test_layering_pybullet_only_in_engine_and_no_upper_imports():
         assert "import calibration" not in text and "from calibration" not in text, path
         if path.name != "engine.py":
             assert "import pybullet" not in text, path
+
+
+def test_toml_config_with_command_line_override(tmp_path):
+    cfg = tmp_path / "c.toml"
+    cfg.write_text("[rod]\nrestitution = 0.6\nlateral_friction = 0.2\n"
+                   "[engine]\ntime_step_s = 1e-4\n[run]\nframe_rate_hz = 100\n")
+    out = tmp_path / "r.h5"
+    assert main(["run", "--gamma", "2", "--duration", "0.2", "--out", str(out),
+                 "--config", str(cfg), "--lateral-friction", "0.4"]) == 0
+    with h5py.File(out) as f:
+        c = json.loads(f["config"].attrs["config"])["base"]
+    assert c["rod"]["restitution"] == 0.6 and c["rod"]["lateral_friction"] == 0.4
+    assert c["settings"]["time_step_s"] == 1e-4 and c["frame_rate_hz"] == 100
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[rod]\nmass = 1\n")
+    assert main(["run", "--gamma", "2", "--duration", "0.2", "--out", str(tmp_path / "y.h5"),
+                 "--config", str(bad)]) == 2
