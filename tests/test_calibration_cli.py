@@ -1,0 +1,154 @@
+"""rods-calibrate: run (on a synthetic sweep file and on a tiny real 3D sweep), show, plot,
+and the one-line refusals with exit status 2."""
+import functools
+import json
+import os
+
+import numpy as np
+import pytest
+
+from bouncing3d import io
+from bouncing3d.run import RunConfig, RunResult, heading_quaternion, quat_mul
+from calibration.cli import main
+from calibration.units import ReducedUnits
+from reduced2d.params import RunParams
+from reduced2d.single import free_rod_tracks
+from calibration import model
+
+TRUE = {2.0: {"F": 0.06, "V": 0.02, "gamma_friction": 1.0},
+        3.0: {"F": 0.09, "V": 0.05, "gamma_friction": 0.8}}
+TAUS = "0.005,0.015,0.03,0.06,0.15,0.3,0.6"      # s
+
+
+def _quats(h):
+    return np.array([heading_quaternion(x) for x in h])
+
+
+@functools.lru_cache(maxsize=None)
+def _synthetic_sweep_bytes(tmpdir):
+    """A bouncing3d sweep file whose tracks are 2D free rods with the TRUE drives, in SI."""
+    path = os.path.join(tmpdir, "synthetic_sweep.h5")
+    n_rods, units = 48, ReducedUnits()
+    base = RunConfig(gamma=2.0, duration_s=4.0)
+    io.create(path, "sweep", {"kind": "sweep", "base": base.to_dict(), "gammas": list(TRUE),
+                              "seeds": list(range(n_rods)), "rods_per_world": n_rods})
+    for k, (g, p) in enumerate(TRUE.items()):
+        mp = model.model_params(p["F"], p["V"], p["gamma_friction"], 0.6)
+        t, pos, ang = free_rod_tracks(mp, RunParams(dt=0.01), n_rods, 0.23, 860, seed=7 + k)
+        t, pos, ang = t[44:] - t[44], pos[44:], ang[44:]            # drop ~10 t0 of transient
+        for i in range(n_rods):
+            com = np.zeros((len(t), 3))
+            com[:, :2] = units.to_si(pos[:, i], "length")
+            io.append_run(path, g, RunResult(
+                seed=i, heading0_rad=float(ang[0, i]), t_s=units.to_si(t, "time"), com_m=com,
+                quat=_quats(ang[:, i]), impact_t_s=np.zeros(0), impact_phase_rad=np.zeros(0),
+                impact_end=np.zeros(0, int), impact_flight_s=np.zeros(0), liftoff_t_s=np.zeros(0),
+                max_penetration_m=0.0, wall_s=0.0))
+    return path
+
+
+@pytest.fixture(scope="module")
+def sweep(tmp_path_factory):
+    return _synthetic_sweep_bytes(str(tmp_path_factory.mktemp("sweep")))
+
+
+@pytest.fixture(scope="module")
+def calibrated(sweep, tmp_path_factory):
+    out = str(tmp_path_factory.mktemp("cal") / "cal.json")
+    assert main(["run", "--from-sweep", sweep, "--out", out, "--taus", TAUS,
+                 "--bootstrap", "20", "--json"]) == 0
+    return out
+
+
+def test_heading_quaternion_gives_the_heading_back():
+    from bouncing3d.stats import heading
+    h = np.array([0.1, 0.5, 2.0, 3.0, -2.5])
+    np.testing.assert_allclose(np.angle(np.exp(1j * heading(_quats(h)))), h, atol=1e-12)
+
+
+def test_run_from_sweep_recovers_the_drive_in_reduced_and_si(calibrated, capsys):
+    assert main(["show", calibrated, "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert [r["gamma"] for r in out["gammas"]] == [2.0, 3.0]
+    mg = 2.2e-4 * 9.81
+    for r in out["gammas"]:
+        for k, true in TRUE[r["gamma"]].items():
+            assert abs(r[k] - true) < 4 * r[k + "_err"], (r["gamma"], k, r[k], r[k + "_err"])
+            assert r[k + "_err"] < 0.3 * true
+        assert r["si"]["F_N"] == pytest.approx(r["F"] * mg, rel=1e-5)
+        assert r["si"]["V_N2"] == pytest.approx(r["V"] * mg ** 2, rel=1e-5)
+        assert r["tau_noise"] == 0.6 and r["si"]["tau_noise_s"] == pytest.approx(0.6 * 0.0220277, rel=1e-5)
+        assert {"tau", "mean_3d", "mean_2d", "sd_3d", "sd_2d", "ks", "wasserstein"} <= set(r["misfit"][0])
+    assert out["units"]["time_s"] == pytest.approx(0.0220277, rel=1e-5)
+    assert out["provenance"]["command"].startswith("rods-calibrate run --from-sweep")
+    assert len(out["provenance"]["sweep_sha256"]) == 64
+    assert out["fixed"] == {"tau_noise": 0.6}
+
+
+def test_existing_output_is_kept_without_overwrite(calibrated, sweep, capsys):
+    before = open(calibrated).read()
+    assert main(["run", "--from-sweep", sweep, "--out", calibrated, "--taus", TAUS]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.endswith("exists; pass --overwrite to replace it") and "\n" not in err
+    assert open(calibrated).read() == before
+
+
+@pytest.mark.parametrize("args,match", [
+    (["--free", "F,X"], "free must contain F and V"),
+    (["--taus", "0,1"], "taus must"),
+    (["--taus", "a,b"], "taus must be a comma list"),
+    (["--gammas", "2.5"], "gamma=2.5 is not in the sweep"),
+    (["--bootstrap", "1"], "bootstrap must be >= 2"),
+    (["--tau-noise", "0"], "tau_noise must be in"),
+])
+def test_bad_run_options_exit_2_with_one_line(sweep, tmp_path, capsys, args, match):
+    out = str(tmp_path / "c.json")
+    assert main(["run", "--from-sweep", sweep, "--out", out] + args) == 2
+    err = capsys.readouterr().err.strip()
+    assert match in err and "\n" not in err
+    assert not os.path.exists(out)
+
+
+def test_a_foreign_sweep_file_is_refused(tmp_path, capsys):
+    bad = tmp_path / "x.h5"
+    import h5py
+    with h5py.File(bad, "w") as f:
+        f.attrs["schema"] = "something.else"
+    assert main(["run", "--from-sweep", str(bad), "--out", str(tmp_path / "c.json")]) == 2
+    assert "not a bouncing3d file" in capsys.readouterr().err
+
+
+def test_show_a_gamma_not_in_the_file_and_a_foreign_file(calibrated, sweep, capsys):
+    assert main(["show", calibrated, "--gamma", "2.5"]) == 2
+    assert "gamma=2.5 is not in" in capsys.readouterr().err
+    assert main(["show", sweep]) == 2
+    assert "is not a calibration file" in capsys.readouterr().err
+    assert main(["show", calibrated, "--gamma", "3"]) == 0
+    assert "0.6" in capsys.readouterr().out
+
+
+def test_show_default_json(capsys):
+    assert main(["show", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    for key in ("gamma", "F", "F_err", "V", "V_err", "gamma_friction", "tau_noise", "misfit"):
+        assert key in out["gammas"][0]
+    assert out["units"]["system"] == "reduced" and out["provenance"]["sweep"]["seeds"]
+
+
+def test_plot_writes_both_figures_once(calibrated, tmp_path, capsys):
+    assert main(["plot", calibrated, "--outdir", str(tmp_path), "--json"]) == 0
+    paths = json.loads(capsys.readouterr().out)["figures"]
+    assert all(os.path.getsize(p) > 10_000 for p in paths)
+    assert main(["plot", calibrated, "--outdir", str(tmp_path)]) == 2
+    assert "--overwrite" in capsys.readouterr().err
+
+
+def test_run_makes_and_fits_a_small_3d_sweep(tmp_path, capsys):
+    out = str(tmp_path / "c.json")
+    code = main(["run", "--gammas", "3", "--seeds", "2", "--duration", "2.5", "--workers", "1",
+                 "--taus", "0.01,0.02,0.05,0.1,0.2,0.5", "--bootstrap", "4", "--out", out, "--json"])
+    assert code == 0
+    r = json.loads(capsys.readouterr().out)["gammas"][0]
+    assert os.path.exists(out + ".sweep.h5")
+    # the 3D rod drifts toward its light end at about 24 mm/s at Gamma = 3 (docs/bouncing3d.md)
+    assert 10e-3 < r["si"]["drift_m_s"] < 40e-3

@@ -1,0 +1,129 @@
+"""Calibration files (reduced2d.drive_table): validation, interpolation, refusals, the default."""
+import json
+
+import numpy as np
+import pytest
+
+from calibration.units import ReducedUnits
+from reduced2d import drive_table
+from reduced2d.drive_table import CalibrationError, DriveTable
+from reduced2d.params import ModelParams
+
+
+def table(rows=None, **top):
+    rows = rows if rows is not None else [
+        {"gamma": 2.0, "F": 0.06, "V": 0.007, "gamma_friction": 1.0, "tau_noise": 0.6,
+         "perpendicular_variance": 1e-6, "torque_variance": 1e-7},
+        {"gamma": 4.0, "F": 0.10, "V": 0.020, "gamma_friction": 0.5, "tau_noise": 0.6,
+         "perpendicular_variance": 3e-6, "torque_variance": 3e-7},
+        {"gamma": 3.0, "F": 0.08, "V": 0.012, "gamma_friction": 0.7, "tau_noise": 0.6,
+         "perpendicular_variance": 2e-6, "torque_variance": 2e-7}]
+    data = {"schema": drive_table.SCHEMA, "schema_version": drive_table.SCHEMA_VERSION,
+            "units": {"system": "reduced", **ReducedUnits().to_dict()}, "gammas": rows}
+    data.update(top)
+    return data
+
+
+def test_calibrated_gammas_are_returned_exactly():
+    t = DriveTable(table())
+    assert t.range == (2.0, 4.0)
+    assert t.at(3.0) == {"drive_mean": 0.08, "drive_variance": 0.012, "friction": 0.7, "noise_time": 0.6}
+
+
+def test_linear_interpolation_between_rows_and_optional_terms():
+    t = DriveTable(table())
+    p = t.at(2.25, noise_terms=True)
+    assert p["drive_mean"] == pytest.approx(0.065)
+    assert p["drive_variance"] == pytest.approx(0.007 + 0.25 * 0.005)
+    assert p["friction"] == pytest.approx(0.925)
+    assert p["perpendicular_variance"] == pytest.approx(1.25e-6)
+    assert p["torque_variance"] == pytest.approx(1.25e-7)
+    ModelParams(**p)                     # usable as they are
+
+
+@pytest.mark.parametrize("g", [1.5, 4.01, 6.0])
+def test_outside_the_range_is_refused_unless_extrapolate(g):
+    t = DriveTable(table(), "cal.json")
+    with pytest.raises(CalibrationError, match=r"outside the calibrated range \[2, 4\] of cal.json; pass --extrapolate"):
+        t.at(g)
+    p = t.at(g, extrapolate=True)
+    if g == 6.0:
+        assert p["drive_mean"] == pytest.approx(0.14)       # the line through Gamma = 3 and 4
+        assert p["friction"] == pytest.approx(0.1)
+    assert p["drive_mean"] >= 0 and p["drive_variance"] >= 0 and p["friction"] > 0
+
+
+def test_extrapolation_never_gives_a_negative_or_zero_friction():
+    p = DriveTable(table()).at(9.0, extrapolate=True)
+    assert p["friction"] > 0 and p["drive_mean"] >= 0
+
+
+def test_a_gamma_not_in_the_file():
+    with pytest.raises(CalibrationError, match=r"gamma=2.5 is not in cal.json \(calibrated: 2, 3, 4\)"):
+        DriveTable(table(), "cal.json").row(2.5)
+
+
+@pytest.mark.parametrize("mutate,match", [
+    (lambda d: d.update(gammas=[]), "the table is empty"),
+    (lambda d: d.update(schema="polarrods.bouncing3d"), "is not a calibration file"),
+    (lambda d: d.update(schema_version=2), "schema_version must be 1"),
+    (lambda d: d["units"].update(time_s=0.03), "time_s=0.03 is inconsistent"),
+    (lambda d: d["units"].update(system="SI"), "system 'reduced'"),
+    (lambda d: d["gammas"][0].update(V=-1.0), "V at Gamma=2.0 must be a number >= 0"),
+    (lambda d: d["gammas"][0].update(gamma_friction=0.0), "gamma_friction at Gamma=2.0 must be a number > 0"),
+    (lambda d: d["gammas"][0].pop("F"), "F at Gamma=2.0"),
+    (lambda d: d["gammas"][1].update(gamma=2.0), "a Gamma appears twice"),
+])
+def test_bad_files_are_refused_with_one_line(mutate, match):
+    d = table()
+    mutate(d)
+    with pytest.raises(CalibrationError, match=match) as e:
+        drive_table.validate(d, "x.json")
+    assert "\n" not in str(e.value)
+
+
+def test_read_refuses_empty_foreign_and_missing_files(tmp_path):
+    empty = tmp_path / "empty.json"
+    empty.write_text("")
+    with pytest.raises(CalibrationError, match="not JSON"):
+        drive_table.read(empty)
+    foreign = tmp_path / "sweep.h5"
+    foreign.write_bytes(b"\x89HDF\r\n\x1a\n" + bytes(range(256)))
+    with pytest.raises(CalibrationError, match="is not a calibration file"):
+        drive_table.read(foreign)
+    other = tmp_path / "other.json"
+    other.write_text(json.dumps({"h5md": {}}))
+    with pytest.raises(CalibrationError, match="is not a calibration file"):
+        drive_table.read(other)
+    with pytest.raises(CalibrationError, match="does not exist"):
+        drive_table.read(tmp_path / "nope.json")
+
+
+def test_write_round_trip_and_no_overwrite(tmp_path):
+    p = tmp_path / "c.json"
+    drive_table.write(p, table())
+    assert drive_table.read(p) == table()
+    with pytest.raises(FileExistsError, match="--overwrite"):
+        drive_table.write(p, table())
+    drive_table.write(p, table(rows=table()["gammas"][:1]), overwrite=True)
+    assert len(drive_table.read(p)["gammas"]) == 1
+    with pytest.raises(CalibrationError):
+        drive_table.write(tmp_path / "bad.json", table(rows=[]))
+    assert not (tmp_path / "bad.json").exists()
+
+
+def test_the_shipped_default_covers_gamma_2_to_4_with_its_provenance():
+    data = drive_table.read()
+    t = DriveTable(data)
+    assert t.range[0] <= 2.0 and t.range[1] >= 4.0
+    for g in (2.0, 3.0, 4.0):
+        r = t.row(g)
+        for k in ("F", "V", "gamma_friction"):
+            assert r[k + "_err"] is not None and 0 < r[k + "_err"] < r[k]
+        assert len(r["misfit"]) == len(data["taus_s"])
+    prov = data["provenance"]
+    assert prov["command"].startswith("rods-calibrate run")
+    assert prov["sweep"]["seeds"] and prov["sweep"]["duration_s"] > 0 and prov["versions"]["polarrods"]
+    assert set(data["fitted"]) >= {"F", "V"} and "tau_noise" in data["fixed"]
+    assert drive_table.DEFAULT_PATH.stat().st_size < 60_000
+    ModelParams(**t.at(2.0))
