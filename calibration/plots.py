@@ -40,7 +40,8 @@ def drive_vs_gamma(data: dict, path: str) -> str:
 
 def pdfs(data: dict, path: str) -> str:
     """One panel per Gamma: the 3D axial displacement histograms stored in the file (steps)
-    and the fitted 2D model's PDFs (lines) at the same tau, in d."""
+    and the fitted 2D model's PDFs (dashed) at the same tau, both against the displacement
+    standardised by the 3D mean and sd at that tau (so a too narrow or too wide model shows)."""
     plt = _plt()
     rows = data["gammas"]
     n = len(rows)
@@ -49,14 +50,20 @@ def pdfs(data: dict, path: str) -> str:
     fig, axes = plt.subplots(nr, cols, figsize=(3.2 * cols, 2.6 * nr), squeeze=False)
     for a, r in zip(axes.flat, rows):
         p = model.model_params(r["F"], r["V"], r["gamma_friction"], r["tau_noise"])
+        top = 0.0
         for k, h in enumerate(r.get("pdf_3d", [])):
-            edges = np.linspace(h["lo"], h["hi"], len(h["density"]) + 1)
-            a.stairs(h["density"], edges, color=f"C{k}", label=f"3D {h['tau']:.3g} t0")
-            x = np.linspace(h["lo"], h["hi"], 300)
-            a.plot(x, model.axial_pdf(p, h["tau"], x), color=f"C{k}", lw=1, ls="--")
+            m = min(r["misfit"], key=lambda e: abs(e["tau"] - h["tau"]))
+            mu, sd = m["mean_3d"], m["sd_3d"]
+            edges = (np.linspace(h["lo"], h["hi"], len(h["density"]) + 1) - mu) / sd
+            dens = np.asarray(h["density"]) * sd
+            a.stairs(dens, edges, color=f"C{k}", label=f"3D, {h['tau']:.3g} t0")
+            z = np.linspace(edges[0], edges[-1], 300)
+            a.plot(z, model.axial_pdf(p, h["tau"], mu + sd * z) * sd, color=f"C{k}", lw=1, ls="--")
+            top = max(top, dens.max())
         a.set_yscale("log")
-        a.set_title(rf"$\Gamma$ = {r['gamma']:g}", fontsize=9)
-        a.set_xlabel(r"$\Delta x_\parallel$ (d)")
+        a.set_ylim(1e-4 * top, 3 * top)
+        a.set_title(rf"$\Gamma$ = {r['gamma']:g} (dashed: fitted 2D)", fontsize=8)
+        a.set_xlabel(r"$(\Delta x_\parallel - \langle\Delta x_\parallel\rangle_{3D}) / \sigma_{3D}$", fontsize=8)
     for a in list(axes.flat)[n:]:
         a.axis("off")
     axes.flat[0].legend(fontsize=6)
