@@ -15,6 +15,7 @@ construction, and a process should hold one world at a time.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, asdict
 
 import numpy as np
@@ -110,6 +111,7 @@ class PlateWorld:
                  settings: EngineSettings = EngineSettings(), flips=None):
         self.rod, self.gamma, self.frequency_hz, self.settings = rod, gamma, frequency_hz, settings
         self.s = float(settings.length_scale)
+        self._w = 2 * math.pi * frequency_hz
         self.t_s = 0.0
         self.n_steps = 0
         self.cid = pb.connect(pb.DIRECT)
@@ -215,8 +217,9 @@ class PlateWorld:
 
     # ------------------------------------------------------------------ drive
     def _set_gravity(self, t_s: float) -> None:
-        gz = plate_gravity_m_s2(t_s, self.gamma, self.frequency_hz) * self.s
-        pb.setGravity(0.0, 0.0, float(gz), physicsClientId=self.cid)
+        # same as plate_gravity_m_s2, with math.sin: this runs every step
+        gz = -G_M_S2 * self.s * (1.0 - self.gamma * math.sin(self._w * t_s))
+        pb.setGravity(0.0, 0.0, gz, physicsClientId=self.cid)
 
     def step(self) -> None:
         """Advance one time step; gravity is evaluated at the middle of the step."""
@@ -244,26 +247,23 @@ class PlateWorld:
     def contacts(self):
         """Touching rod-plate contacts after the last step.
 
-        Returns a list of (rod index, point on rod [m] shape (3,), signed distance
+        Returns a list of (rod index, point on rod [m] (3-tuple), signed distance
         [m], normal force [N]) for the points that carried a normal force in the
         last step.  (A point's distance is no test of touching: without
         position correction a resting rod keeps the few-micrometre overlap of
         its landing until it lifts off.)
         """
         out = []
+        s, plate, index = self.s, self.plate, self._index
         for cp in pb.getContactPoints(physicsClientId=self.cid):
-            a, b = cp[1], cp[2]
-            if a == self.plate:
-                i = self._index.get(b)
-                pos = cp[6]
-            else:
-                i = self._index.get(a)
-                pos = cp[5]
-            if i is None:
+            if cp[9] <= 0.0:
                 continue
-            dist, fn = cp[8] / self.s, cp[9] / self.s
-            if fn > 0.0:
-                out.append((i, np.asarray(pos) / self.s, dist, fn))
+            if cp[1] == plate:
+                i, p = index.get(cp[2]), cp[6]
+            else:
+                i, p = index.get(cp[1]), cp[5]
+            if i is not None:
+                out.append((i, (p[0] / s, p[1] / s, p[2] / s), cp[8] / s, cp[9] / s))
         return out
 
     def dynamics_info(self, i: int) -> dict:
