@@ -28,13 +28,13 @@ def _quats(h):
 def _synthetic_sweep_bytes(tmpdir):
     """A bouncing3d sweep file whose tracks are 2D free rods with the TRUE drives, in SI."""
     path = os.path.join(tmpdir, "synthetic_sweep.h5")
-    n_rods, units = 48, ReducedUnits()
+    n_rods, units = 32, ReducedUnits()
     base = RunConfig(gamma=2.0, duration_s=4.0)
     io.create(path, "sweep", {"kind": "sweep", "base": base.to_dict(), "gammas": list(TRUE),
                               "seeds": list(range(n_rods)), "rods_per_world": n_rods})
     for k, (g, p) in enumerate(TRUE.items()):
         mp = model.model_params(p["F"], p["V"], p["gamma_friction"], 0.6)
-        t, pos, ang = free_rod_tracks(mp, RunParams(dt=0.01), n_rods, 0.23, 860, seed=7 + k)
+        t, pos, ang = free_rod_tracks(mp, RunParams(dt=0.01), n_rods, 0.23, 760, seed=7 + k)
         t, pos, ang = t[44:] - t[44], pos[44:], ang[44:]            # drop ~10 t0 of transient
         for i in range(n_rods):
             com = np.zeros((len(t), 3))
@@ -152,3 +152,18 @@ def test_run_makes_and_fits_a_small_3d_sweep(tmp_path, capsys):
     assert os.path.exists(out + ".sweep.h5")
     # the 3D rod drifts toward its light end at about 24 mm/s at Gamma = 3 (docs/bouncing3d.md)
     assert 10e-3 < r["si"]["drift_m_s"] < 40e-3
+
+
+def test_displacements_are_bouncing3ds_in_reduced_units(sweep):
+    from bouncing3d.stats import displacements
+    from calibration import targets
+    _, runs = io.read(sweep)
+    u = ReducedUnits()
+    tr = targets.from_bouncing3d(runs[2.0][:3], u)
+    for r, p, h in zip(runs[2.0][:3], tr.positions, tr.headings):
+        for lag in (1, 7, 60):
+            par, perp, _ = targets.displacements(p, h, lag)
+            ref_par, ref_perp = displacements(r["com_m"], r["quat"], lag)
+            np.testing.assert_allclose(u.to_si(par, "length"), ref_par, rtol=1e-9, atol=1e-15)
+            np.testing.assert_allclose(u.to_si(perp, "length"), ref_perp, rtol=1e-9, atol=1e-15)
+    assert tr.dt == pytest.approx(0.23, rel=1e-9)

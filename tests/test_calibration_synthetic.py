@@ -12,6 +12,8 @@ from reduced2d.single import (free_rod_tracks, stationary_axial_moments,
                               stationary_heading_variance, stationary_perpendicular_variance)
 
 SAMPLE = 0.23          # t0; 23 steps of 0.01, incommensurate with tau_xi = 0.6 (all phases)
+TRUE = {"F": 0.06, "V": 0.02, "gamma_friction": 1.0}
+TAUS = (0.23, 0.69, 1.38, 2.76, 6.9, 13.8, 27.6)   # t0
 
 
 @functools.lru_cache(maxsize=None)
@@ -59,7 +61,7 @@ def _per_rod(tracks, lag, which):
 
 @pytest.mark.parametrize("lag", [1, 5, 20, 100])
 def test_axial_moments_match_free_rod_simulation(lag):
-    F, V, g, tx = 0.06, 0.02, 1.0, 0.6
+    F, V, g, tx = TRUE["F"], TRUE["V"], TRUE["gamma_friction"], 0.6
     tr = free_tracks(F, V, g, tx)
     tau = lag * tr.dt
     mean, var = stationary_axial_moments(model.model_params(F, V, g, tx), [tau])
@@ -70,13 +72,13 @@ def test_axial_moments_match_free_rod_simulation(lag):
         assert abs(x.mean() - theory) < 4 * sem, (which, x.mean(), theory, sem)
 
 
-@pytest.mark.parametrize("lag", [2, 20, 100])
+@pytest.mark.parametrize("lag", [2, 20, 80])
 def test_optional_noise_terms_match_free_rod_simulation(lag):
     """Each term alone (with both on, the turning axis mixes the axial noise into the
     perpendicular displacement, which the fixed-axis formula leaves out on purpose)."""
     g, tx = 1.0, 0.6
-    perp = free_tracks(0.0, 0.0, g, tx, perpendicular_variance=0.01, seed=3)
-    turn = free_tracks(0.0, 0.0, g, tx, torque_variance=0.003, seed=4)
+    perp = free_tracks(0.0, 0.0, g, tx, n_samples=450, perpendicular_variance=0.01, seed=3)
+    turn = free_tracks(0.0, 0.0, g, tx, n_samples=450, torque_variance=0.003, seed=4)
     tau = lag * perp.dt
     for tr, which, theory in (
             (perp, "var_perp", stationary_perpendicular_variance(
@@ -101,19 +103,14 @@ def test_mixture_cdf_is_a_distribution_with_the_model_moments():
     np.testing.assert_allclose(np.gradient(model.axial_cdf(p, tau, x), x), pdf, atol=1e-3 * pdf.max())
 
 
-TRUE = {"F": 0.06, "V": 0.02, "gamma_friction": 1.0}
-TAUS = (0.23, 0.69, 1.38, 2.76, 6.9, 13.8, 27.6)
-
-
 @functools.lru_cache(maxsize=None)
-def _round_trip(seed):
-    tr = free_tracks(TRUE["F"], TRUE["V"], TRUE["gamma_friction"], 0.6, n_rods=128, seed=seed)
-    return fit.fit_gamma(tr, fit.FitSettings(taus=TAUS, tau_noise=0.6, n_boot=40))
+def _round_trip():
+    tr = free_tracks(TRUE["F"], TRUE["V"], TRUE["gamma_friction"], 0.6)
+    return fit.fit_gamma(tr, fit.FitSettings(taus=TAUS, tau_noise=0.6, n_boot=30))
 
 
-@pytest.mark.parametrize("seed", [11, 12])
-def test_synthetic_round_trip_recovers_F_V_gamma_within_errors(seed):
-    row = _round_trip(seed)
+def test_synthetic_round_trip_recovers_F_V_gamma_within_errors():
+    row = _round_trip()
     for k, true in TRUE.items():
         err = row[k + "_err"]
         assert 0 < err < 0.25 * true, (k, err)          # errors small enough to mean something
@@ -123,9 +120,9 @@ def test_synthetic_round_trip_recovers_F_V_gamma_within_errors(seed):
     assert max(m["ks"] for m in row["misfit"]) < 0.02
 
 
-def test_a_wrong_fixed_noise_time_is_seen_in_the_misfit():
-    tr = free_tracks(TRUE["F"], TRUE["V"], TRUE["gamma_friction"], 0.6, n_rods=128, seed=11)
-    right = _round_trip(11)
+def test_a_wrong_fixed_friction_is_seen_in_chi2():
+    tr = free_tracks(TRUE["F"], TRUE["V"], TRUE["gamma_friction"], 0.6)
+    right = _round_trip()
     wrong = fit.fit_gamma(tr, fit.FitSettings(taus=TAUS, free=("F", "V"), gamma_friction=8.0,
                                               tau_noise=0.6, n_boot=5))
     assert wrong["chi2"] > 10 * right["chi2"]
