@@ -48,7 +48,7 @@ class FitSettings:
                              f"(got {list(self.free)})")
         if len(self.taus) < 3 or any(not (t > 0) for t in self.taus):
             raise ValueError(f"taus must be at least 3 values > 0 (got {list(self.taus)})")
-        for name, lo, hi in (("gamma_friction", 1e-3, 1e3), ("tau_noise", 1e-3, 1e3)):
+        for name, lo, hi in (("gamma_friction", 1e-3, 1e3), ("tau_noise", 0.05, 20.0)):
             v = getattr(self, name)
             if not (lo <= v <= hi):
                 raise ValueError(f"{name} must be in [{lo}, {hi}] (got {v})")
@@ -116,8 +116,12 @@ def fit_axial(taus, stat, se, settings, start=None):
     theta)."""
     se = {k: _floor(se[k], stat[k]) for k in ("mean_par", "sd_par")}
     theta0 = _start(taus, stat, se, settings) if start is None else np.asarray(start, float)
-    lo = [-np.inf, -40.0] + [np.log(1e-3)] * (len(theta0) - 2)
-    hi = [np.inf, 10.0] + [np.log(1e3)] * (len(theta0) - 2)
+    # log gamma in [1e-3, 1e3] m/t0; log tau_noise in [0.05, 20] t0 (at 0.05 t0 the
+    # variance already sums ~5000 noise blocks per 5 s interval)
+    lo = [-np.inf, -40.0] + [np.log(1e-3), np.log(0.05)][:len(theta0) - 2]
+    hi = [np.inf, 10.0] + [np.log(1e3), np.log(20.0)][:len(theta0) - 2]
+    if "gamma_friction" not in settings.free and "tau_noise" in settings.free:
+        lo[2], hi[2] = np.log(0.05), np.log(20.0)
     res = least_squares(_residuals, np.clip(theta0, lo, hi), args=(taus, stat, se, settings),
                         bounds=(lo, hi), x_scale="jac", xtol=1e-10, ftol=1e-10)
     F, V, g, tx = _unpack(res.x, settings)

@@ -99,7 +99,7 @@ def test_existing_output_is_kept_without_overwrite(calibrated, sweep, capsys):
     (["--taus", "a,b"], "taus must be a comma list"),
     (["--gammas", "2.5"], "gamma=2.5 is not in the sweep"),
     (["--bootstrap", "1"], "bootstrap must be >= 2"),
-    (["--tau-noise", "0"], "tau_noise must be in"),
+    (["--tau-noise", "0.01"], "tau_noise must be in [0.05, 20.0]"),
 ])
 def test_bad_run_options_exit_2_with_one_line(sweep, tmp_path, capsys, args, match):
     out = str(tmp_path / "c.json")
