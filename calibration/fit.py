@@ -13,7 +13,7 @@ Uncertainties: standard deviation of the refits over bootstrap resamples of the 
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field, asdict
+from dataclasses import dataclass, asdict
 
 import numpy as np
 from scipy.optimize import least_squares

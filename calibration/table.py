@@ -9,7 +9,7 @@ import numpy as np
 
 from reduced2d import drive_table
 
-from . import fit, model, targets
+from . import fit, targets
 from .units import ReducedUnits
 
 DEFAULT_TAUS_S = (0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0)

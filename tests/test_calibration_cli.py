@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from bouncing3d import io
-from bouncing3d.run import RunConfig, RunResult, heading_quaternion, quat_mul
+from bouncing3d.run import RunConfig, RunResult, heading_quaternion
 from calibration.cli import main
 from calibration.units import ReducedUnits
 from reduced2d.params import RunParams
@@ -25,7 +25,7 @@ def _quats(h):
 
 
 @functools.lru_cache(maxsize=None)
-def _synthetic_sweep_bytes(tmpdir):
+def _synthetic_sweep(tmpdir):
     """A bouncing3d sweep file whose tracks are 2D free rods with the TRUE drives, in SI."""
     path = os.path.join(tmpdir, "synthetic_sweep.h5")
     n_rods, units = 32, ReducedUnits()
@@ -49,7 +49,7 @@ def _synthetic_sweep_bytes(tmpdir):
 
 @pytest.fixture(scope="module")
 def sweep(tmp_path_factory):
-    return _synthetic_sweep_bytes(str(tmp_path_factory.mktemp("sweep")))
+    return _synthetic_sweep(str(tmp_path_factory.mktemp("sweep")))
 
 
 @pytest.fixture(scope="module")

@@ -1,7 +1,6 @@
 """Calibration files (reduced2d.drive_table): validation, interpolation, refusals, the default."""
 import json
 
-import numpy as np
 import pytest
 
 from calibration.units import ReducedUnits
