@@ -30,7 +30,9 @@ def _floats(text, name):
 
 
 def _parser():
-    p = argparse.ArgumentParser(prog="rods-calibrate", description=__doc__.split("\n\n")[0])
+    p = argparse.ArgumentParser(prog="rods-calibrate",
+                                description="Fit the 2D drive (F, V, ...) at each Gamma to the 3D "
+                                            "bouncing rod; show and plot calibration files.")
     sub = p.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="3D sweep (or an existing one) -> calibration file")
     run.add_argument("--out", required=True, help="calibration file to write (JSON)")
@@ -66,12 +68,12 @@ def _parser():
     return p
 
 
-def _summary(data, gamma=None):
+def _summary(data, gamma=None, source="the calibration"):
     """The JSON of ``show``: one entry per calibrated Gamma, units and provenance."""
     from reduced2d import drive_table
     rows = data["gammas"]
     if gamma is not None:
-        rows = [drive_table.DriveTable(data, "the file").row(gamma)]
+        rows = [drive_table.DriveTable(data, source).row(gamma)]
     keep = ("gamma", "F", "F_err", "V", "V_err", "gamma_friction", "gamma_friction_err",
             "tau_noise", "tau_noise_err", "drift", "drift_err", "diffusivity", "diffusivity_err",
             "perpendicular_variance", "perpendicular_variance_err", "torque_variance",
@@ -171,7 +173,7 @@ def cmd_run(a):
 def cmd_show(a):
     from reduced2d import drive_table
     data = drive_table.read(a.file)
-    summary = _summary(data, a.gamma)
+    summary = _summary(data, a.gamma, a.file or str(drive_table.DEFAULT_PATH))
     print(json.dumps(summary, indent=1) if a.json else _text(summary))
 
 
