@@ -86,11 +86,13 @@ def random_placement(model: ModelParams, rng: np.random.Generator, max_iteration
     acc, alpha = np.empty((n, 2)), np.empty(n)
     cutoff, half_width = 2.0 * h + 1.0, radius + h + 1.0
     step_cap = 0.05
-    for _ in range(max_iterations):
+    worst = np.inf
+    for it in range(max_iterations):
         nlist = neighbour_list(pos, cutoff, half_width)
-        worst = max_overlap(pos, theta, h, radius, nlist[0], nlist[1])
-        if worst < PLACEMENT_TOLERANCE:
-            return pos, theta
+        if it % 10 == 0:
+            worst = max_overlap(pos, theta, h, radius, nlist[0], nlist[1])
+            if worst < PLACEMENT_TOLERANCE:
+                return pos, theta
         kern.accelerations(pos, zeros2, theta, zeros1, noise, coef, nlist, True, acc, alpha)
         shift = np.linalg.norm(acc, axis=1) + h * np.abs(alpha)
         scale = np.minimum(1.0, step_cap / np.maximum(shift, 1e-300))
