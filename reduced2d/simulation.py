@@ -6,11 +6,16 @@ advance to the next step where something is due. Reporters read the state, never
 """
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 from .kernels import integrate as kern
 from .params import ModelParams, RunParams, check_time_step
 from .state import State
+
+
+#: Rod count below which a run uses one thread.
+SERIAL_BELOW = 1000
 
 
 class SimulationError(RuntimeError):
@@ -77,10 +82,20 @@ class Simulation:
                     f"{self.model.radius}): lower dt or raise wall_stiffness")
 
     def advance(self, n_steps):
-        """Advance by ``n_steps`` with the noise currently held (no events in between)."""
+        """Advance by ``n_steps`` with the noise currently held (no events in between).
+
+        Systems of fewer than SERIAL_BELOW rods run on one thread, where synchronising
+        threads would cost more than it saves; the results do not depend on it.
+        """
         s = self.state
-        self._list = kern.advance(s.pos, s.vel, s.theta, s.omega, s.noise, self.coef, n_steps,
-                                  self.contacts, *self._list)
+        threads = numba.get_num_threads()
+        if s.n < SERIAL_BELOW:
+            numba.set_num_threads(1)
+        try:
+            self._list = kern.advance(s.pos, s.vel, s.theta, s.omega, s.noise, self.coef, n_steps,
+                                      self.contacts, *self._list)
+        finally:
+            numba.set_num_threads(threads)
         s.step += n_steps
         self._check()
 

@@ -25,11 +25,12 @@ def test_oblique_collision_conserves_momenta(mu):
 @pytest.mark.parametrize("speed", [0.05, 0.5])
 def test_head_on_restitution_matches_dashpot(speed):
     model = undriven(restitution=0.5, restitution_speed=0.1, friction_coefficient=0.0)
-    # two collinear rods end to end, approaching at relative speed 2 * speed
-    state = make_state(pos=[[-1.3, 0.0], [1.3, 0.0]], theta=[0.0, np.pi],
+    # two collinear rods end to end, 0.01 d apart, approaching at relative speed 2 * speed
+    state = make_state(pos=[[-1.005, 0.0], [1.005, 0.0]], theta=[0.0, np.pi],
                        vel=[[speed, 0.0], [-speed, 0.0]])
     dt = 2e-5
-    steps = int((0.6 / speed + 0.5) / dt)
+    t_contact = contact.contact_duration(model.damping, model.stiffness, 0.5, 2 * speed)
+    steps = int((0.01 / (2 * speed) + 2 * t_contact) / dt)
     sim = simulate(model, state, dt, steps)
     e = -(sim.state.vel[0, 0] - sim.state.vel[1, 0]) / (2 * speed)
     predicted = contact.restitution(model.damping, model.stiffness, 0.5, 2 * speed)
@@ -44,6 +45,7 @@ def test_restitution_parameter_holds_at_its_speed():
 
 def test_elastic_wall_reflects_rod():
     model = undriven(radius=5.0)
-    state = make_state(pos=[[3.0, 0.0], [-3.0, 0.0]], theta=[0.0, 0.0], vel=[[0.3, 0.0], [0.0, 0.0]])
-    sim = simulate(model, state, 1e-4, int(6.0 / 1e-4))
+    # the rod's end is 0.03 d from the wall, moving at 0.3 d/t0 toward it
+    state = make_state(pos=[[3.97, 0.0], [-3.0, 0.0]], theta=[0.0, 0.0], vel=[[0.3, 0.0], [0.0, 0.0]])
+    sim = simulate(model, state, 1e-4, int(0.6 / 1e-4))
     assert sim.state.vel[0, 0] == pytest.approx(-0.3, rel=1e-3)

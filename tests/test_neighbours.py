@@ -6,7 +6,7 @@ import pytest
 from reduced2d.kernels import integrate as kern
 from reduced2d.kernels.neighbours import cell_list, neighbour_list
 from reduced2d.params import ModelParams, RunParams
-from reduced2d.simulation import Simulation, coefficients
+from reduced2d.simulation import SERIAL_BELOW, Simulation, coefficients
 from reduced2d.state import initial_state
 
 
@@ -71,8 +71,9 @@ def test_verlet_forces_equal_all_pairs(dense):
     assert np.abs(alpha_list - alpha_all).max() <= 1e-12
 
 
-def _run(threads, steps=600):
-    model = ModelParams(n_rods=400, radius=20.5, drive_mean=1.0, drive_variance=1.0)
+def _run(threads, steps=300):
+    # above SERIAL_BELOW rods, so that two threads are really used
+    model = ModelParams(n_rods=SERIAL_BELOW + 200, radius=37.0, drive_mean=1.0, drive_variance=1.0)
     old = numba.get_num_threads()
     numba.set_num_threads(threads)
     try:
