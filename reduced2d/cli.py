@@ -1,4 +1,4 @@
-"""``rods-collective``: 2D collective runs (run, resume, info, analyze)."""
+"""``rods-collective``: 2D collective runs (run, resume, info, analyze, plot, movie)."""
 from __future__ import annotations
 
 import argparse
@@ -12,10 +12,9 @@ from . import config as cfg
 from . import runner, trajectory
 from .params import ParameterError
 from .simulation import SimulationError
+from .window import PAPER_TAU_T0, analysis_window
 
 PROG = "rods-collective"
-#: The paper's averaging time for velocity fields, 5 s, in t0 of the paper's rod (22.0 ms).
-PAPER_TAU_T0 = 5.0 / 0.0220
 
 #: command-line flag -> (table, key, type, help)
 OVERRIDES = {
@@ -57,41 +56,41 @@ def _parser():
     info.add_argument("--json", action="store_true", help="print as JSON")
     ana = sub.add_parser("analyze", help="the paper's collective measures of a trajectory")
     ana.add_argument("file")
-    ana.add_argument("--from-time", type=float, default=None,
-                     help="skip frames before this time (t0); default: the first fifth of the run")
-    ana.add_argument("--tau", type=float, default=None,
-                     help=f"displacement time for velocities (t0); default the paper's 5 s = "
-                          f"{PAPER_TAU_T0:.0f} t0, or half the analysed span if shorter")
     ana.add_argument("--json", action="store_true", help="print as JSON")
+    plot = sub.add_parser("plot", help="figures like the paper's Figs. 2-4 (PNG)")
+    plot.add_argument("file")
+    plot.add_argument("--outdir", default=".", help="folder for the PNG files (default: here)")
+    movie = sub.add_parser("movie", help="a GIF or MP4 of the run, heavy ends dark")
+    movie.add_argument("file")
+    movie.add_argument("out", help="output .gif or .mp4")
+    movie.add_argument("--every", type=int, default=1, help="use every n-th frame")
+    movie.add_argument("--fps", type=float, default=20.0, help="frames per second")
+    movie.add_argument("--dpi", type=float, default=100.0, help="resolution")
+    movie.add_argument("--no-progress", action="store_true", help="no progress bar")
+    for sp in (plot, movie):
+        sp.add_argument("--json", action="store_true", help="print what was written as JSON")
+    for sp in (ana, plot):
+        sp.add_argument("--from-time", type=float, default=None,
+                        help="skip frames before this time (t0); default: the first fifth of the run")
+        sp.add_argument("--tau", type=float, default=None,
+                        help=f"displacement time for velocities (t0); default the paper's 5 s = "
+                             f"{PAPER_TAU_T0:.0f} t0, or half the analysed span if shorter")
+    for sp in (plot, movie):
+        sp.add_argument("--overwrite", action="store_true", help="replace existing outputs")
     return p
 
 
 def _analyze(path, from_time, tau):
     from .analysis import collective_summary
     data = trajectory.read(path)
-    times, model = data["time"], data["config"]["model"]
-    if times.size < 3:
-        raise ParameterError(f"{path} has {times.size} frames; analyze needs at least 3")
-    if from_time is None:
-        from_time = times[0] + 0.2 * (times[-1] - times[0])
-    keep = times >= from_time - 1e-9
-    if keep.sum() < 3:
-        raise ParameterError(f"--from-time={from_time} leaves {keep.sum()} frames (need >= 3; "
-                             f"frames span {times[0]:g} to {times[-1]:g} t0)")
-    interval = float(np.median(np.diff(times)))
-    span = times[keep][-1] - times[keep][0]
-    if tau is None:
-        tau = min(PAPER_TAU_T0, 0.5 * span)
-    lag = int(round(tau / interval))
-    if not 1 <= lag < keep.sum():
-        raise ParameterError(f"--tau={tau} must be between one frame interval ({interval:g} t0) "
-                             f"and the analysed span ({span:g} t0)")
+    keep, lag, interval = analysis_window(data["time"], from_time, tau)
+    model = data["config"]["model"]
     result = collective_summary(data["position"][keep], data["angle"][keep], model["radius"],
                                 model["aspect_ratio"], lag, frame_interval=interval)
-    result["input"] = {"file": str(path), "frames": int(keep.sum()), "from_time": float(from_time),
-                       "tau": lag * interval, "frame_interval": interval,
-                       "n_rods": model["n_rods"], "radius": model["radius"],
-                       "aspect_ratio": model["aspect_ratio"]}
+    result["input"] = {"file": str(path), "frames": int(keep.sum()),
+                       "from_time": float(data["time"][keep][0]), "tau": lag * interval,
+                       "frame_interval": interval, "n_rods": model["n_rods"],
+                       "radius": model["radius"], "aspect_ratio": model["aspect_ratio"]}
     return result
 
 
@@ -144,6 +143,15 @@ def main(argv=None):
             result = runner.resume(args.file, args.t_end, not args.no_progress)
         elif args.command == "analyze":
             result = _analyze(args.file, args.from_time, args.tau)
+        elif args.command == "plot":
+            from .figures import write_figures
+            result = {"figures": write_figures(args.file, args.outdir, args.from_time, args.tau,
+                                               args.overwrite)}
+        elif args.command == "movie":
+            from .movie import write_movie
+            frames = write_movie(args.file, args.out, args.every, args.fps, args.dpi,
+                                 not args.no_progress, args.overwrite)
+            result = {"movie": args.out, "frames": frames}
         else:
             result = _info(args.file)
     except runner.Interrupted as err:

@@ -22,6 +22,7 @@ from . import trajectory
 from .analysis import (REFERENCE_SLOPES, BoxVelocityField, NumberFluctuations, RadialDensity,
                        VelocityCorrelation, VelocityOrientationAngle, displacement_velocities, rod_area)
 from .params import ParameterError
+from .window import analysis_window
 
 #: Points on each semicircular end cap of a drawn capsule (odd, so the tip is one of them).
 CAP_POINTS = 13
@@ -295,31 +296,6 @@ def orientation_angle_figure(phi, pdf, mean_cos=None, title=""):
 
 
 # ---------------------------------------------------------------- from a trajectory
-
-def analysis_window(times, from_time=None, tau=None):
-    """Frames and velocity lag for an analysis: returns (keep mask (F,), lag in frames, frame
-    interval in t0). Defaults: skip the first fifth of the run; tau the paper's 5 s in t0, or half
-    the analysed span if shorter. Raises ParameterError if fewer than 3 frames remain or tau
-    is not between one frame interval and the span."""
-    from .cli import PAPER_TAU_T0
-    times = np.asarray(times, float)
-    if times.size < 3:
-        raise ParameterError(f"the trajectory has {times.size} frames; figures need at least 3")
-    if from_time is None:
-        from_time = times[0] + 0.2 * (times[-1] - times[0])
-    keep = times >= from_time - 1e-9
-    if keep.sum() < 3:
-        raise ParameterError(f"from_time={from_time} leaves {keep.sum()} frames (need >= 3; "
-                             f"frames span {times[0]:g} to {times[-1]:g} t0)")
-    interval = float(np.median(np.diff(times)))
-    span = times[keep][-1] - times[keep][0]
-    tau = min(PAPER_TAU_T0, 0.5 * span) if tau is None else tau
-    lag = int(round(tau / interval))
-    if not 1 <= lag < keep.sum():
-        raise ParameterError(f"tau={tau} must be between one frame interval ({interval:g} t0) "
-                             f"and the analysed span ({span:g} t0)")
-    return keep, lag, interval
-
 
 def output_paths(trajectory_path, outdir, overwrite=False):
     """Paths ``outdir/<stem>_<name>.png`` for each of FIGURE_NAMES; FileExistsError if one exists

@@ -116,4 +116,19 @@ def test_analyze_prints_every_measure(tmp_path, capsys):
     assert res["input"]["tau"] == 5.0 and res["input"]["frames"] == 49   # frames from t = 6
     assert -1.0 <= res["nearest_neighbour_order"]["Q"] <= 1.0
     code, _, err = _run(capsys, "analyze", str(out), "--tau", "1000")
-    assert code == 2 and "--tau" in err
+    assert code == 2 and "tau=1000" in err
+
+
+def test_plot_and_movie_commands(tmp_path, capsys):
+    out = tmp_path / "m.h5"
+    args = ["--n", "30", "--radius", "8", "--t-end", "12", "--output-interval", "0.5", "--no-progress"]
+    assert _run(capsys, "run", *args, "--out", str(out))[0] == 0
+    code, stdout, _ = _run(capsys, "plot", str(out), "--outdir", str(tmp_path / "fig"), "--tau", "2", "--json")
+    assert code == 0
+    pngs = json.loads(stdout)["figures"]
+    assert len(pngs) == 6 and all((tmp_path / "fig" / p.split("/")[-1]).stat().st_size > 0 for p in pngs)
+    gif = tmp_path / "m.gif"
+    code, stdout, _ = _run(capsys, "movie", str(out), str(gif), "--every", "5", "--no-progress", "--json")
+    assert code == 0 and json.loads(stdout)["frames"] == 5 and gif.stat().st_size > 0
+    code, _, err = _run(capsys, "movie", str(out), str(gif))
+    assert code == 2 and "exists" in err
