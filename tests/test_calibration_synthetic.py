@@ -148,3 +148,20 @@ def test_a_minority_of_locked_seeds_is_left_out_of_the_fit():
     assert row["F"] == clean["F"] and row["V"] == clean["V"]
     kept = fit.fit_gamma(mixed, s)             # no plate speed: nothing is called locked
     assert kept["drift"] < 0.95 * clean["drift"]
+
+
+@pytest.mark.slow
+def test_bootstrap_errors_cover_the_truth_with_eight_long_seeds():
+    """The regime of the shipped default: 8 seeds x 60 s (2700 t0) at the Gamma = 2 values.
+    Over 8 independent data sets the rms of (fit - true) / err must be near 1 (measured
+    0.79-0.83): errors neither hidden nor inflated."""
+    true = {"F": 0.057, "V": 0.0063, "gamma_friction": 0.97}
+    taus = tuple(np.array([0.02, 0.05, 0.1, 0.2, 0.5, 1, 2, 5]) / 0.0220277)
+    z = []
+    for seed in range(8):
+        tr = free_tracks(true["F"], true["V"], true["gamma_friction"], 0.6, n_rods=8,
+                         n_samples=11800, seed=100 + seed, discard=11.5)
+        r = fit.fit_gamma(tr, fit.FitSettings(taus=taus, n_boot=100))
+        z.append([(r[k] - t) / r[k + "_err"] for k, t in true.items()])
+    rms = np.sqrt(np.mean(np.square(z), axis=0))
+    assert np.all((rms > 0.5) & (rms < 1.6)), rms
