@@ -37,14 +37,17 @@ def cell_list(pos, origin, cell_size, n_cells):
 
 
 @jit_parallel
-def _count_neighbours(pos, cutoff, cell_of, start, order, n_cells, counts):
+def _scan_neighbours(pos, cutoff, cell_of, start, order, n_cells, fill, row_start, neighbours):
+    """One pass over the partners j > i of every rod i within ``cutoff``: without ``fill``,
+    write their number into ``row_start[i + 1]``; with ``fill``, write them, sorted, into
+    ``neighbours`` from ``row_start[i]`` on."""
     n = pos.shape[0]
     cut2 = cutoff * cutoff
     for i in prange(n):
         k = cell_of[i]
         kx = k % n_cells
         ky = k // n_cells
-        c = 0
+        c = row_start[i] if fill else 0
         for qy in range(max(ky - 1, 0), min(ky + 2, n_cells)):
             for qx in range(max(kx - 1, 0), min(kx + 2, n_cells)):
                 q = qy * n_cells + qx
@@ -53,29 +56,12 @@ def _count_neighbours(pos, cutoff, cell_of, start, order, n_cells, counts):
                     dx = pos[j, 0] - pos[i, 0]
                     dy = pos[j, 1] - pos[i, 1]
                     if j > i and dx * dx + dy * dy < cut2:
+                        if fill:
+                            neighbours[c] = j
                         c += 1
-        counts[i] = c
-
-
-@jit_parallel
-def _fill_neighbours(pos, cutoff, cell_of, start, order, n_cells, row_start, neighbours):
-    n = pos.shape[0]
-    cut2 = cutoff * cutoff
-    for i in prange(n):
-        k = cell_of[i]
-        kx = k % n_cells
-        ky = k // n_cells
-        c = row_start[i]
-        for qy in range(max(ky - 1, 0), min(ky + 2, n_cells)):
-            for qx in range(max(kx - 1, 0), min(kx + 2, n_cells)):
-                q = qy * n_cells + qx
-                for m in range(start[q], start[q + 1]):
-                    j = order[m]
-                    dx = pos[j, 0] - pos[i, 0]
-                    dy = pos[j, 1] - pos[i, 1]
-                    if j > i and dx * dx + dy * dy < cut2:
-                        neighbours[c] = j
-                        c += 1
+        if not fill:
+            row_start[i + 1] = c
+            continue
         # insertion sort of the row: the force sum then runs in index order, whenever the
         # list was built, which keeps runs bit-for-bit reproducible
         lo = row_start[i]
@@ -118,11 +104,11 @@ def neighbour_list(pos, cutoff, half_width):
     cell_size = 2.0 * half_width / n_cells
     cell_of, start, order = cell_list(pos, -half_width, cell_size, n_cells)
     n = pos.shape[0]
-    counts = np.empty(n, np.int64)
-    _count_neighbours(pos, cutoff, cell_of, start, order, n_cells, counts)
     row_start = np.zeros(n + 1, np.int64)
-    row_start[1:] = np.cumsum(counts)
+    neighbours = np.empty(0, np.int64)
+    _scan_neighbours(pos, cutoff, cell_of, start, order, n_cells, False, row_start, neighbours)
+    row_start = np.cumsum(row_start)
     neighbours = np.empty(row_start[-1], np.int64)
-    _fill_neighbours(pos, cutoff, cell_of, start, order, n_cells, row_start, neighbours)
+    _scan_neighbours(pos, cutoff, cell_of, start, order, n_cells, True, row_start, neighbours)
     rev_start, rev = _reverse(n, row_start, neighbours)
     return row_start, neighbours, rev_start, rev
