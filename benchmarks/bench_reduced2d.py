@@ -15,7 +15,7 @@ import numba
 import numpy as np
 
 from reduced2d.params import ModelParams, RunParams, rod_area
-from reduced2d.simulation import Simulation
+from reduced2d.simulation import SERIAL_BELOW, Simulation
 from reduced2d.state import initial_state
 
 PAPER_DENSITY = 900 * rod_area(2.0) / (math.pi * 34.2 ** 2)   # 0.437
@@ -41,7 +41,8 @@ def time_engine(n, radius, threads, repeats, target_seconds=1.5):
         rates.append(n * steps / (time.perf_counter() - t))
     rate = statistics.median(rates)
     return {"n": n, "radius": round(radius, 3), "area_fraction": round(model.area_fraction, 4),
-            "threads": threads, "rod_steps_per_s": rate, "ns_per_rod_step": 1e9 / rate,
+            "threads": threads, "threads_used": 1 if n < SERIAL_BELOW else threads,
+            "rod_steps_per_s": rate, "ns_per_rod_step": 1e9 / rate,
             "repeats": repeats, "steps_per_repeat": steps}
 
 
