@@ -51,6 +51,13 @@ def _parser():
         sp.add_argument("--threads", type=int, default=None, help="numba threads (default: all cores)")
         sp.add_argument("--json", action="store_true", help="print the summary as JSON")
         sp.add_argument("--no-progress", action="store_true", help="no progress bar")
+    sweep = sub.add_parser("sweep", help="a grid of runs with their analyses (resumable)")
+    sweep.add_argument("config", help="TOML file with [model], [run] and a [sweep] table of lists")
+    sweep.add_argument("--out", required=True, help="folder for the points and index.h5")
+    sweep.add_argument("--workers", type=int, default=None, help="local processes (default: cores)")
+    sweep.add_argument("--scheduler", default=None, help="address of a dask.distributed scheduler")
+    sweep.add_argument("--json", action="store_true", help="print the index rows as JSON")
+    sweep.add_argument("--no-progress", action="store_true", help="no progress bar")
     info = sub.add_parser("info", help="what a trajectory file holds")
     info.add_argument("file")
     info.add_argument("--json", action="store_true", help="print as JSON")
@@ -92,6 +99,26 @@ def _analyze(path, from_time, tau):
                        "frame_interval": interval, "n_rods": model["n_rods"],
                        "radius": model["radius"], "aspect_ratio": model["aspect_ratio"]}
     return result
+
+
+def _sweep(args):
+    from .sweep import default_executor, run_sweep
+    if args.workers is not None and args.workers < 1:
+        raise ParameterError(f"--workers must be >= 1 (got {args.workers})")
+    if args.scheduler:
+        from distributed import Client
+        client = Client(args.scheduler)
+        executor = client.get_executor()
+    else:
+        client, executor = None, default_executor(args.workers)
+    try:
+        rows = run_sweep(cfg.load_toml(args.config, extra_tables=("sweep",)), args.out, executor,
+                         progress=not args.no_progress)
+    finally:
+        executor.shutdown()
+        if client is not None:
+            client.close()
+    return {"points": rows}
 
 
 def _info(path):
@@ -141,6 +168,8 @@ def main(argv=None):
         elif args.command == "resume":
             _set_threads(args.threads)
             result = runner.resume(args.file, args.t_end, not args.no_progress)
+        elif args.command == "sweep":
+            result = _sweep(args)
         elif args.command == "analyze":
             result = _analyze(args.file, args.from_time, args.tau)
         elif args.command == "plot":

@@ -20,8 +20,9 @@ def _fields(cls):
     return {f.name for f in dataclasses.fields(cls)}
 
 
-def load_toml(path):
-    """Read a TOML configuration file; unknown tables or keys are a ParameterError."""
+def load_toml(path, extra_tables=()):
+    """Read a TOML configuration file; unknown tables (other than ``extra_tables``) are a
+    ParameterError (unknown keys are refused by :func:`build`)."""
     try:
         with open(path, "rb") as fh:
             data = tomllib.load(fh)
@@ -30,8 +31,9 @@ def load_toml(path):
     except tomllib.TOMLDecodeError as err:
         raise ParameterError(f"config file {path} is not valid TOML: {err}") from None
     for table in data:
-        if table not in TABLES:
-            raise ParameterError(f"unknown table [{table}] in {path} (allowed: [model], [run])")
+        if table not in TABLES and table not in extra_tables:
+            allowed = ", ".join(f"[{t}]" for t in (*TABLES, *extra_tables))
+            raise ParameterError(f"unknown table [{table}] in {path} (allowed: {allowed})")
         if not isinstance(data[table], dict):
             raise ParameterError(f"{table} in {path} must be a table")
     return data

@@ -4,6 +4,7 @@ from __future__ import annotations
 import json
 import os
 import signal
+import threading
 import time
 
 import numpy as np
@@ -21,13 +22,16 @@ class Interrupted(RuntimeError):
 
 
 class _StopFlag:
-    """Turns SIGINT and SIGTERM into a flag checked between chunks of steps."""
+    """Turns SIGINT and SIGTERM into a flag checked between chunks of steps (in the main
+    thread only: elsewhere, e.g. in a dask worker, signals stay with their owner)."""
 
     def __init__(self):
         self.signal = None
+        self._old = {}
 
     def __enter__(self):
-        self._old = {s: signal.signal(s, self._set) for s in (signal.SIGINT, signal.SIGTERM)}
+        if threading.current_thread() is threading.main_thread():
+            self._old = {s: signal.signal(s, self._set) for s in (signal.SIGINT, signal.SIGTERM)}
         return self
 
     def _set(self, signum, _frame):
