@@ -9,7 +9,7 @@ import numba
 import numpy as np
 
 from . import config as cfg
-from . import runner, trajectory
+from . import drive_table, runner, trajectory
 from .params import ParameterError
 from .simulation import SimulationError
 from .window import PAPER_TAU_T0, analysis_window
@@ -42,6 +42,15 @@ def _parser():
     run.add_argument("--config", help="TOML file with [model] and [run] tables")
     for flag, (_, key, typ, help_) in OVERRIDES.items():
         run.add_argument(flag, dest=key, type=typ, default=None, help=help_)
+    run.add_argument("--gamma", type=float, default=None,
+                     help="take F, V, friction and noise time at this Gamma from a calibration "
+                          "(interpolated; explicit flags still win)")
+    run.add_argument("--calibration", default=None,
+                     help="calibration file for --gamma (default: the shipped one)")
+    run.add_argument("--extrapolate", action="store_true",
+                     help="allow --gamma outside the calibrated range")
+    run.add_argument("--noise-terms", action="store_true",
+                     help="with --gamma, also the calibrated perpendicular and torque noise")
     run.add_argument("--out", default="collective.h5", help="trajectory file (H5MD); default %(default)s")
     run.add_argument("--overwrite", action="store_true", help="replace an existing output")
     resume = sub.add_parser("resume", help="continue a stopped run from its last checkpoint")
@@ -148,6 +157,15 @@ def _print(result, as_json):
                 print(f"{key:>26}: {value}")
 
 
+def _calibrated_drive(args):
+    """ModelParams values at --gamma from the calibration file ({} without --gamma)."""
+    if args.gamma is None:
+        if args.calibration or args.extrapolate or args.noise_terms:
+            raise ParameterError("--calibration, --extrapolate and --noise-terms need --gamma")
+        return {}
+    return drive_table.model_overrides(args.gamma, args.calibration, args.extrapolate, args.noise_terms)
+
+
 def _set_threads(n):
     if n is None:
         return
@@ -163,7 +181,14 @@ def main(argv=None):
             _set_threads(args.threads)
             data = cfg.load_toml(args.config) if args.config else None
             overrides = {f"{t}__{k}": getattr(args, k) for t, k, _, _ in OVERRIDES.values()}
+            calibrated = _calibrated_drive(args)
+            for key, value in calibrated.items():
+                if overrides.get(f"model__{key}") is None:
+                    overrides[f"model__{key}"] = value
             model, run, conf = cfg.build(data, **overrides)
+            if calibrated:
+                conf["calibration"] = {"gamma": args.gamma, "file": args.calibration or "default",
+                                       "extrapolate": args.extrapolate, "noise_terms": args.noise_terms}
             result = runner.start(model, run, conf, args.out, args.overwrite, not args.no_progress)
         elif args.command == "resume":
             _set_threads(args.threads)
@@ -186,7 +211,8 @@ def main(argv=None):
     except runner.Interrupted as err:
         print(f"{PROG}: {err}", file=sys.stderr)
         return 130
-    except (ParameterError, FileExistsError, trajectory.NotOurFileError, SimulationError) as err:
+    except (ParameterError, FileExistsError, trajectory.NotOurFileError, SimulationError,
+            drive_table.CalibrationError) as err:
         print(f"{PROG}: error: {err}", file=sys.stderr)
         return 2
     _print(result, args.json)
