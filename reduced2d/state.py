@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .kernels import integrate as kern
+from .kernels import placement
 from .kernels.neighbours import neighbour_list
 from .kernels.overlap import max_overlap
 from .params import ModelParams, ParameterError
@@ -60,18 +61,45 @@ PLACEMENT_TOLERANCE = 1e-3
 MAX_AREA_FRACTION = 0.9
 
 
+#: Area fraction up to which random sequential addition is tried first.
+SEQUENTIAL_AREA_FRACTION = 0.5
+
+
+def _sequential(n, h, radius, reach, rng, trials_per_rod=200):
+    """Random sequential addition of n rods (uniform centres within ``reach`` of the centre,
+    uniform headings), in batches of trials; None if ``trials_per_rod * n`` trials do not
+    place them all."""
+    pos, theta = np.empty((n, 2)), np.empty(n)
+    n_cells, cells, counts = placement.grid_for(radius, h)
+    placed, tried, batch = 0, 0, 4 * n + 1000
+    while placed < n and tried < trials_per_rod * n:
+        placed = placement.sequential_addition(
+            n, h, radius, reach * np.sqrt(rng.uniform(0.0, 1.0, batch)),
+            rng.uniform(0.0, 2.0 * np.pi, batch), rng.uniform(-np.pi, np.pi, batch),
+            pos, theta, placed, cells, counts, n_cells)
+        tried += batch
+    return (pos, theta) if placed == n else None
+
+
 def random_placement(model: ModelParams, rng: np.random.Generator, max_iterations=5000):
     """Centres (N, 2) and angles (N,) of N rods inside the wall, none overlapping.
 
-    Rods are dropped uniformly at random (headings uniform) and their overlaps are then
-    removed by steepest descent of the Hertz overlap energy, so any area fraction below
-    jamming can be reached. Raises ParameterError when the packing cannot be reached.
+    Up to SEQUENTIAL_AREA_FRACTION, rods are first added one by one at random positions and
+    headings, each kept only if it overlaps no rod placed before (random sequential
+    addition). Otherwise, or if that saturates, rods are dropped uniformly at random (headings
+    uniform) and their overlaps removed by steepest descent of the Hertz overlap energy, so any
+    area fraction below jamming can be reached. Raises ParameterError when the packing cannot
+    be reached.
     """
     n, h, radius = model.n_rods, model.half_core, model.radius
     if model.area_fraction > MAX_AREA_FRACTION:
         raise ParameterError(f"n_rods={n} gives area fraction {model.area_fraction:.3f} in radius "
                              f"{radius}; at most {MAX_AREA_FRACTION} can be packed")
     reach = radius - 0.5 - h
+    if model.area_fraction <= SEQUENTIAL_AREA_FRACTION:
+        placed = _sequential(n, h, radius, reach, rng)
+        if placed is not None:
+            return placed
     r = reach * np.sqrt(rng.uniform(0.0, 1.0, n))
     phi = rng.uniform(0.0, 2.0 * np.pi, n)
     pos = np.column_stack([r * np.cos(phi), r * np.sin(phi)])
