@@ -61,8 +61,9 @@ PLACEMENT_TOLERANCE = 1e-3
 MAX_AREA_FRACTION = 0.9
 
 
-#: Area fraction up to which random sequential addition is tried first.
-SEQUENTIAL_AREA_FRACTION = 0.5
+#: Area fraction up to which random sequential addition is tried first (for A_r = 2 it
+#: saturates just above 0.5; a saturated attempt gives up quickly).
+SEQUENTIAL_AREA_FRACTION = 0.52
 
 
 def _sequential(n, h, radius, reach, rng, trials_per_rod=200):
