@@ -76,7 +76,8 @@ def open_ours(path, mode="r"):
     """Open a trajectory written by this package, or raise NotOurFileError.
 
     Read-only opens take no file lock, so a run's file can be read while it is written
-    (each frame is flushed whole before the next is started).
+    (each frame is flushed whole before the next is started); such a read can still catch
+    the file mid-write and fail, and is then to be retried.
     """
     if not os.path.exists(path):
         raise NotOurFileError(f"{path} does not exist")

@@ -21,8 +21,13 @@ def _cli(*args, **kw):
 
 
 def _frames(path):
-    with trajectory.open_ours(path) as f:
-        return trajectory.n_frames(f)
+    """Frames in a file; -1 while a live file is caught mid-write (reads of a file being
+    written are not guaranteed consistent and are retried)."""
+    try:
+        with trajectory.open_ours(path) as f:
+            return trajectory.n_frames(f)
+    except trajectory.NotOurFileError:
+        return -1
 
 
 def _arrays(path):
