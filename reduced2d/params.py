@@ -10,6 +10,7 @@ import math
 from dataclasses import dataclass, field
 
 from . import contact
+from .analysis.density import rod_area  # noqa: F401  (re-exported: projected rod area, d^2)
 
 
 class ParameterError(ValueError):
@@ -43,11 +44,6 @@ def spherocylinder_inertia(aspect_ratio):
     m_ball = 1.0 - m_cyl
     return (m_cyl * (core * core / 12.0 + a * a / 4.0)
             + m_ball * (2.0 * a * a / 5.0 + core * core / 4.0 + 3.0 * a * core / 8.0))
-
-
-def rod_area(aspect_ratio):
-    """Projected area (d^2) of one rod: a stadium of width 1 and length A_r."""
-    return (aspect_ratio - 1.0) + math.pi / 4.0
 
 
 @dataclass(frozen=True)

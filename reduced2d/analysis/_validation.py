@@ -21,28 +21,25 @@ def frames_of_points(array, name):
     return a
 
 
-def matching_vectors(array, shape, name):
-    """Return ``array`` as a finite float array of ``shape`` (frames, N, 2); (N, 2) gains a frame axis."""
+def _matching(array, shape, name, single_ndim, what):
     a = _float_array(array, name)
-    if a.ndim == 2:
+    if a.ndim == single_ndim:
         a = a[np.newaxis]
     if a.shape != tuple(shape):
-        raise ValueError(f"{name} must have shape {tuple(shape)} (as the positions), got {np.shape(array)}")
+        raise ValueError(f"{name} must have shape {tuple(shape)} ({what}), got {np.shape(array)}")
     if not np.all(np.isfinite(a)):
         raise ValueError(f"{name} must be finite (no NaN or inf)")
     return a
+
+
+def matching_vectors(array, shape, name):
+    """Return ``array`` as a finite float array of ``shape`` (frames, N, 2); (N, 2) gains a frame axis."""
+    return _matching(array, shape, name, 2, "as the positions")
 
 
 def matching_angles(theta, shape, name="theta"):
     """Return ``theta`` as a finite float array of ``shape`` (frames, N); (N,) gains a frame axis."""
-    a = _float_array(theta, name)
-    if a.ndim == 1:
-        a = a[np.newaxis]
-    if a.shape != tuple(shape):
-        raise ValueError(f"{name} must have shape {tuple(shape)} (frames, N as the positions), got {np.shape(theta)}")
-    if not np.all(np.isfinite(a)):
-        raise ValueError(f"{name} must be finite (no NaN or inf)")
-    return a
+    return _matching(theta, shape, name, 1, "frames, N as the positions")
 
 
 def positive(value, name, minimum=0.0):
