@@ -1,4 +1,4 @@
-"""``rods-collective``: 2D collective runs (run, resume, info, analyze, plot, movie)."""
+"""``rods-collective``: 2D collective runs (run, resume, info, analyze, plot, movie, export)."""
 from __future__ import annotations
 
 import argparse
@@ -87,7 +87,11 @@ def _parser():
     movie.add_argument("--fps", type=float, default=20.0, help="frames per second")
     movie.add_argument("--dpi", type=float, default=100.0, help="resolution")
     movie.add_argument("--no-progress", action="store_true", help="no progress bar")
-    for sp in (plot, movie):
+    export = sub.add_parser("export", help="the trajectory as GSD, for OVITO, freud and HOOMD's tools")
+    export.add_argument("file")
+    export.add_argument("out", help="output .gsd file")
+    export.add_argument("--every", type=int, default=1, help="use every n-th frame")
+    for sp in (plot, movie, export):
         sp.add_argument("--json", action="store_true", help="print what was written as JSON")
     for sp in (ana, plot):
         sp.add_argument("--from-time", type=float, default=None,
@@ -95,7 +99,7 @@ def _parser():
         sp.add_argument("--tau", type=float, default=None,
                         help=f"displacement time for velocities (t0); default the paper's 5 s = "
                              f"{PAPER_TAU_T0:.0f} t0, or half the analysed span if shorter")
-    for sp in (plot, movie):
+    for sp in (plot, movie, export):
         sp.add_argument("--overwrite", action="store_true", help="replace existing outputs")
     return p
 
@@ -137,7 +141,7 @@ def _sweep(args):
 def _info(path):
     with trajectory.open_ours(path) as f:
         steps = f["particles/rods/position/step"][()]
-        times = f["particles/rods/position/time"][()]
+        times = f["particles/rods/position/time"][:steps.shape[0]]
         conf = json.loads(f["parameters"].attrs["config"])
         return {"file": path, "n_rods": conf["model"]["n_rods"], "frames": int(steps.shape[0]),
                 "first_time": float(times[0]) if times.size else None,
@@ -234,6 +238,11 @@ def main(argv=None):
             frames = write_movie(args.file, args.out, args.every, args.fps, args.dpi,
                                  not args.no_progress, args.overwrite)
             result = {"movie": args.out, "frames": frames}
+        elif args.command == "export":
+            from .export import write_gsd
+            _check_folder(args.out, "out")
+            result = {"gsd": args.out, "frames": write_gsd(args.file, args.out, args.every,
+                                                            args.overwrite)}
         else:
             result = _info(args.file)
     except runner.Interrupted as err:

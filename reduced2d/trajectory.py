@@ -4,7 +4,8 @@ Layout: ``h5md`` (version, creator, author), ``particles/rods/{position, velocit
 angular_velocity}`` as time-dependent elements (``step``, ``time``, ``value``; the ``step`` and
 ``time`` datasets are shared by hard links), ``particles/rods/box`` (2D, no periodicity; the
 container is the circle in ``parameters``), and ``parameters`` with the full configuration
-(JSON), seed and versions. Datasets are chunked per frame and flushed after every frame.
+(JSON), seed and versions. Datasets are chunked per frame. A frame's values are written and
+flushed before its time and step, so a file killed mid-frame reads as the frames before it.
 """
 from __future__ import annotations
 
@@ -98,6 +99,8 @@ def open_ours(path, mode="r"):
 
 
 def n_frames(f):
+    """Frames written whole: a frame counts once its step is stored, which is written last,
+    so a frame cut short by a kill is ignored here and overwritten on resume."""
     return f["particles/rods/position/step"].shape[0]
 
 
@@ -124,16 +127,17 @@ class TrajectoryWriter:
         if s.step <= self.last_step:
             return
         rods = self.f["particles/rods"]
-        k = rods["position/step"].shape[0]
-        rods["position/step"].resize((k + 1,))
-        rods["position/time"].resize((k + 1,))
-        rods["position/step"][k] = s.step
-        rods["position/time"][k] = s.step * sim.run.dt
+        k = n_frames(self.f)
         for name, data in (("position", s.pos), ("velocity", s.vel), ("angle", s.theta),
                            ("angular_velocity", s.omega)):
             ds = rods[name]["value"]
             ds.resize(k + 1, axis=0)
             ds[k] = data
+        self.f.flush()                       # the values are on disk before the step names them
+        rods["position/time"].resize((k + 1,))
+        rods["position/time"][k] = s.step * sim.run.dt
+        rods["position/step"].resize((k + 1,))
+        rods["position/step"][k] = s.step
         self.f.flush()
         self.last_step = s.step
 
@@ -143,8 +147,8 @@ def read(path):
     velocity (F, N, 2), angle (F, N), angular_velocity (F, N), and config (dict)."""
     with open_ours(path) as f:
         rods = f["particles/rods"]
-        out = {"step": rods["position/step"][()], "time": rods["position/time"][()]}
-        frames = out["step"].shape[0]
+        frames = n_frames(f)
+        out = {"step": rods["position/step"][()], "time": rods["position/time"][:frames]}
         for name in ELEMENTS:
             out[name] = rods[name]["value"][:frames]
         out["config"] = json.loads(f["parameters"].attrs["config"])

@@ -84,3 +84,47 @@ def test_sigint_saves_a_checkpoint_and_resume_finishes(tmp_path):
     res = _cli("resume", str(out), "--no-progress", "--json")
     assert res.returncode == 0, res.stderr
     assert json.loads(res.stdout)["frames"] == 121
+
+
+KILL_ARGS = ["--n", "100", "--radius", "12", "--F", "0.5", "--V", "0.3", "--t-end", "30",
+             "--threads", "1", "--output-interval", "0.01", "--checkpoint-interval", "0.5",
+             "--seed", "5", "--no-progress", "--no-figures"]
+
+
+def test_many_sigkills_at_random_moments_leave_a_readable_file_and_resume_bit_identical(tmp_path):
+    """Frames every 5 steps, a checkpoint every 50 frames; ten SIGKILLs at random moments
+    (inside frame writes, checkpoint saves, start-up); after each the file reads as a prefix of
+    the uninterrupted run, and the resumed run ends identical to it."""
+    ref, cut = tmp_path / "ref.h5", tmp_path / "cut.h5"
+    done = _cli("run", *KILL_ARGS, "--out", str(ref))
+    assert done.returncode == 0, done.stderr
+    whole = _arrays(ref)
+    rng = np.random.default_rng(2026)
+    ckpt = str(cut) + ".checkpoint"
+    kills_after_a_frame = 0
+    for _ in range(10):
+        if os.path.exists(ckpt):
+            cmd = ["resume", str(cut), "--no-progress"]
+        else:
+            cmd = ["run", *KILL_ARGS, "--out", str(cut), "--overwrite"]
+        proc = subprocess.Popen([sys.executable, "-m", "reduced2d", *cmd],
+                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        time.sleep(rng.uniform(1.0, 4.0))
+        proc.send_signal(signal.SIGKILL)
+        proc.wait()
+        if not os.path.exists(cut):
+            continue
+        partial = _arrays(cut)                      # must read, whatever the moment
+        k = len(partial["step"])
+        kills_after_a_frame += k > 0
+        for key in whole:
+            assert np.array_equal(partial[key], whole[key][:k]), key
+    assert kills_after_a_frame >= 5, "the kills landed before any frame: test not exercised"
+    if os.path.exists(ckpt):
+        res = _cli("resume", str(cut), "--no-progress")
+    else:
+        res = _cli("run", *KILL_ARGS, "--out", str(cut), "--overwrite")
+    assert res.returncode == 0, res.stderr
+    resumed = _arrays(cut)
+    for key in whole:
+        assert np.array_equal(resumed[key], whole[key]), key
