@@ -106,6 +106,15 @@ def _versions():
     return out
 
 
+def _check_taus(taus_s, tracks, units):
+    """ValueError in seconds, naming --taus, unless every tau fits the tracks."""
+    frame_s = units.to_si(tracks.dt, "time")
+    longest_s = frame_s * (min(len(p) for p in tracks.positions) // 5)
+    if min(taus_s) < frame_s * 0.5 or max(taus_s) > longest_s:
+        raise ValueError(f"--taus must lie in [{frame_s:.3g}, {longest_s:.4g}] s for these 3D "
+                         f"tracks (a frame to a fifth of a run; got {list(taus_s)})")
+
+
 def fit_sweep(config: dict, runs: dict, settings_s: dict, gammas=None, progress=None,
               provenance: dict | None = None) -> dict:
     """Calibration table of a sweep: ``config`` and ``runs`` as bouncing3d.io.read returns
@@ -134,6 +143,7 @@ def fit_sweep(config: dict, runs: dict, settings_s: dict, gammas=None, progress=
     for g in gammas:
         key = min(available, key=lambda a: abs(a - g))
         tracks = targets.from_bouncing3d(runs[key], units)
+        _check_taus(taus_s, tracks, units)
         plate_speed = units.to_reduced(g * units.g_m_s2 / omega, "velocity")
         row = {"gamma": float(g), **fit.fit_gamma(tracks, settings, plate_speed)}
         row.pop("statistics", None)

@@ -17,6 +17,9 @@ def _parser():
     p.add_argument("--out", required=True, help="output folder (a rerun continues what it holds)")
     p.add_argument("--quick", action="store_true",
                    help="smaller and shorter runs (about 15 minutes on two cores) instead of the paper's")
+    p.add_argument("--plan", default=None,
+                   help="a plan as JSON (for example an edited plan.json of an earlier run) instead of "
+                        "the full or --quick one")
     p.add_argument("--workers", type=int, default=None, help="local worker processes (default: all cores)")
     p.add_argument("--scheduler", default=None, help="address of a dask.distributed scheduler to run on")
     p.add_argument("--overwrite", action="store_true", help="replace the results of another plan in --out")
@@ -47,7 +50,9 @@ def run(args) -> list:
     """The pipeline on the plan the flags choose; returns the claims."""
     if args.workers is not None and args.workers < 1:
         raise ParameterError(f"--workers must be >= 1 (got {args.workers})")
-    plan = plans.PLANS["quick" if args.quick else "full"]()
+    if args.plan and args.quick:
+        raise ParameterError("--plan and --quick exclude each other")
+    plan = plans.load(args.plan) if args.plan else plans.PLANS["quick" if args.quick else "full"]()
     if os.path.exists(args.out) and not os.path.isdir(args.out):
         raise ParameterError(f"--out must be a folder; {args.out} is a file")
     parent = os.path.dirname(os.path.abspath(args.out))

@@ -85,6 +85,25 @@ def quick() -> dict:
 PLANS = {"full": full, "quick": quick}
 
 
+def load(path) -> dict:
+    """A plan from a JSON file (for example a ``plan.json`` written by an earlier run, edited);
+    ParameterError naming --plan unless it is an object with the tables of the shipped plans."""
+    import json
+    from reduced2d.params import ParameterError
+    try:
+        with open(path) as f:
+            plan = json.load(f)
+    except OSError as err:
+        raise ParameterError(f"--plan: cannot read {path} ({err.strerror})") from None
+    except ValueError:
+        raise ParameterError(f"--plan: {path} is not JSON") from None
+    need = set(full())
+    if not isinstance(plan, dict) or not need <= set(plan):
+        missing = sorted(need - set(plan)) if isinstance(plan, dict) else sorted(need)
+        raise ParameterError(f"--plan: {path} is not a plan (missing {', '.join(missing)})")
+    return plan
+
+
 def run_table(plan: dict, run: dict) -> dict:
     """The [run] table of one collective run: times from the plan (the large system has its own)."""
     c = plan["collective"]

@@ -1,9 +1,12 @@
-"""Small builders shared by the reduced2d tests."""
+"""Small builders shared by the tests."""
+import math
+
 import numpy as np
 
 from reduced2d.params import ModelParams, RunParams
 from reduced2d.simulation import Simulation
 from reduced2d.state import State
+from reproduction.plan import quick
 
 
 def make_state(pos, theta, vel=None, omega=None, seed=0):
@@ -33,3 +36,19 @@ def simulate(model, state, dt, steps):
     sim = Simulation(model, RunParams(dt=dt, t_end=dt * steps), state)
     sim.run_to(steps)
     return sim
+
+
+def tiny_plan():
+    """The quick plan's runs, 8 times fewer rods in containers of the same density, for 60 t0."""
+    plan = quick()
+    plan["name"] = "tiny"
+    plan["single_rod"] = {"gammas": [2.0, 4.0], "seeds": 2, "duration_s": 6.0, "pdf_gamma": 2.0}
+    plan["calibration"].update(source="fit", bootstrap=8, taus_s=[0.02, 0.05, 0.1, 0.2, 0.5, 1.0], gammas=[2.0, 4.0])
+    plan["collective"].update(t_end=60.0, from_time=10.0, output_interval=1.0, large_t_end=60.0,
+                              large_from_time=10.0, checkpoint_interval=20.0)
+    for run in plan["collective"]["runs"]:
+        model = run["model"]
+        model["radius"] /= math.sqrt(8.0)
+        if "n_rods" in model:
+            model["n_rods"] //= 8
+    return plan

@@ -11,6 +11,8 @@ from reduced2d.params import ParameterError
 from reproduction import claims, pipeline, plan as plans
 from reproduction.cli import main
 
+from helpers import tiny_plan
+
 
 def test_trend_recovers_a_known_slope_and_its_error():
     rng = np.random.default_rng(0)
@@ -111,22 +113,6 @@ def test_single_rod_claims():
     assert not claims.single_rod_sideways(rows)["holds"] and not claims.single_rod_impacts(rows)["holds"]
 
 
-def tiny_plan():
-    """The quick plan's runs, 8 times fewer rods in containers of the same density, for 60 t0."""
-    plan = plans.quick()
-    plan["name"] = "tiny"
-    plan["single_rod"] = {"gammas": [2.0, 4.0], "seeds": 2, "duration_s": 6.0, "pdf_gamma": 2.0}
-    plan["calibration"].update(source="fit", bootstrap=8, taus_s=[0.02, 0.05, 0.1, 0.2, 0.5, 1.0], gammas=[2.0, 4.0])
-    plan["collective"].update(t_end=60.0, from_time=10.0, output_interval=1.0, large_t_end=60.0,
-                              large_from_time=10.0, checkpoint_interval=20.0)
-    for run in plan["collective"]["runs"]:
-        model = run["model"]
-        model["radius"] /= math.sqrt(8.0)
-        if "n_rods" in model:
-            model["n_rods"] //= 8
-    return plan
-
-
 @pytest.fixture(scope="module")
 def tiny(tmp_path_factory):
     out = tmp_path_factory.mktemp("reproduce")
@@ -218,6 +204,25 @@ def test_cli_refuses_an_out_that_is_a_file_or_in_a_missing_folder(tmp_path, caps
     assert f"--out must be a folder; {f} is a file" in err and len(err.strip().splitlines()) == 1
     assert main(["--out", str(tmp_path / "no" / "x"), "--quick"]) == 2
     assert "does not exist" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("content, word", [(None, "cannot read"), ("{", "is not JSON"),
+                                            ('{"name": "x"}', "missing blocks, calibration")])
+def test_cli_refuses_a_plan_it_cannot_use(tmp_path, capsys, content, word):
+    path = tmp_path / "p.json"
+    if content is not None:
+        path.write_text(content)
+    assert main(["--out", str(tmp_path / "x"), "--plan", str(path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--plan" in err[0] and word in err[0]
+    assert not (tmp_path / "x").exists()
+
+
+def test_cli_plan_and_quick_exclude_each_other(tmp_path, capsys):
+    path = tmp_path / "p.json"
+    path.write_text(json.dumps(plans.quick()))
+    assert main(["--out", str(tmp_path / "x"), "--plan", str(path), "--quick"]) == 2
+    assert "exclude" in capsys.readouterr().err
 
 
 def test_block_error_is_the_spread_of_block_values_and_none_with_a_gap():

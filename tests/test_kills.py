@@ -1,0 +1,125 @@
+"""Real SIGKILLs (of the whole process group, workers included) at random moments of
+rods-bounce sweep, rods-calibrate run and rods-reproduce: what was written still reads, and the
+rerun ends with the results of a run left alone."""
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from bouncing3d import io
+
+from helpers import tiny_plan
+
+
+def _start(args, cwd):
+    return subprocess.Popen([sys.executable, "-m", *args], cwd=cwd, start_new_session=True,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+
+
+def _kill(proc):
+    try:
+        os.killpg(proc.pid, signal.SIGKILL)
+    except ProcessLookupError:
+        pass
+    proc.wait()
+
+
+def _finish(args, cwd):
+    done = subprocess.run([sys.executable, "-m", *args], cwd=cwd, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    return done
+
+
+SWEEP = ["bouncing3d", "sweep", "--gammas", "2,3", "--seeds", "6", "--duration", "3",
+         "--rods-per-world", "1", "--workers", "2"]
+
+
+def test_killed_3d_sweep_keeps_its_runs_and_resumes_to_the_same_runs(tmp_path):
+    _finish([*SWEEP, "--out", "ref.h5"], tmp_path)
+    _, ref = io.read(str(tmp_path / "ref.h5"))
+    cut = tmp_path / "cut.h5"
+    rng = np.random.default_rng(7)
+    kept = []
+    for attempt in range(3):
+        args = [*SWEEP, "--out", "cut.h5"] + (["--resume"] if cut.exists() else [])
+        proc = _start(args, tmp_path)
+        time.sleep(rng.uniform(2.5, 5.0))
+        _kill(proc)
+        kept.append(len(io.completed(str(cut))))
+        _, runs = io.read(str(cut))               # reads, whatever the moment
+        for gamma, rs in runs.items():
+            for r in rs:
+                same = next(x for x in ref[gamma] if x["seed"] == r["seed"])
+                assert np.array_equal(r["com_m"], same["com_m"])
+    assert 0 < kept[0] < 12, f"killed before or after the work ({kept})"
+    _finish([*SWEEP, "--out", "cut.h5", "--resume"], tmp_path)
+    _, runs = io.read(str(cut))
+    assert sorted(runs) == sorted(ref)
+    for gamma in ref:
+        assert [r["seed"] for r in runs[gamma]] == [r["seed"] for r in ref[gamma]]
+        for a, b in zip(runs[gamma], ref[gamma]):
+            for key in ("com_m", "quat", "impact_t_s"):
+                assert np.array_equal(a[key], b[key]), key
+
+
+CALIBRATE = ["calibration", "run", "--out", "cal.json", "--aspect-ratios", "2,3", "--gammas", "2,3",
+             "--seeds", "3", "--duration", "3", "--taus", "0.05,0.1,0.2,0.5", "--bootstrap", "400",
+             "--workers", "2"]
+
+
+def _rows(path):
+    with open(path) as f:
+        return json.load(f)["gammas"]
+
+
+def test_calibration_killed_mid_bootstrap_leaves_no_file_and_reruns_to_the_same_table(tmp_path):
+    ref, cut = tmp_path / "ref", tmp_path / "cut"
+    ref.mkdir(), cut.mkdir()
+    _finish(CALIBRATE, ref)
+    proc = _start(CALIBRATE, cut)
+    sweeps = [cut / "cal.json.sweeps" / f"aspect_{a}.h5" for a in (2, 3)]
+    deadline = time.time() + 300
+    while time.time() < deadline and not all(len(io.completed(str(p))) == 6 for p in sweeps):
+        assert proc.poll() is None, "the calibration ended before its sweeps were seen complete"
+        time.sleep(0.1)
+    time.sleep(1.0)                                # into the fits (bootstraps of 400)
+    assert proc.poll() is None, "the fits ended before the kill: test not exercised"
+    _kill(proc)
+    assert not (cut / "cal.json").exists()
+    _finish(CALIBRATE, cut)
+    assert _rows(cut / "cal.json") == _rows(ref / "cal.json")
+
+
+@pytest.fixture()
+def plan_file(tmp_path):
+    path = tmp_path / "tiny.json"
+    path.write_text(json.dumps(tiny_plan()))
+    return path
+
+
+def _claims(folder):
+    with open(folder / "claims.json") as f:
+        return [{k: c[k] for k in ("claim", "measured", "uncertainty", "holds")}
+                for c in json.load(f)]
+
+
+def test_reproduction_killed_mid_plan_reruns_to_the_same_claims(tmp_path, plan_file):
+    args = ["reproduction", "--plan", str(plan_file), "--workers", "2", "--no-progress", "--out"]
+    _finish([*args, "ref"], tmp_path)
+    rng = np.random.default_rng(3)
+    kills = 0
+    for _ in range(4):
+        proc = _start([*args, "cut"], tmp_path)
+        time.sleep(rng.uniform(2.0, 7.0))
+        if proc.poll() is not None:
+            break
+        _kill(proc)
+        kills += 1
+    assert kills >= 2, "the plan ended before two kills: test not exercised"
+    _finish([*args, "cut"], tmp_path)
+    assert _claims(tmp_path / "cut") == _claims(tmp_path / "ref")
