@@ -10,7 +10,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from .engine import G_M_S2  # noqa: E402
-from .stats import displacement_pdfs, summarize, rod_axis  # noqa: E402
+from .stats import displacement_pdfs, end_heights, summarize  # noqa: E402
 
 TAUS_S = (0.1, 0.2, 0.5, 1.0)
 
@@ -89,20 +89,9 @@ def side_view_track(base_config: dict, gamma: float, cycles: int = 6, settle_s: 
     r = simulate(cfg)[0]
     keep = r.t_s >= settle_s
     t, com, q = r.t_s[keep], r.com_m[keep], r.quat[keep]
-    u = rod_axis(q)
-    centre = com - u * rod.com_body_m()[2]
     zp = cfg.amplitude_m * np.sin(2 * np.pi * f * t)
-    sin_tilt = np.sqrt(np.clip(1 - u[:, 2] ** 2, 0, 1))
-    ends = []
-    for sign in (+1, -1):
-        zc = centre[:, 2] + sign * 0.5 * rod.length_m * u[:, 2]
-        if rod.shape == "cylinder":
-            low = zc - rod.radius_m * sin_tilt
-        else:
-            zc = centre[:, 2] + sign * (0.5 * rod.length_m - rod.radius_m) * u[:, 2]
-            low = zc - rod.radius_m
-        ends.append(low + zp)
-    return t, zp, ends[0], ends[1]
+    light, heavy = end_heights(rod, com, q)
+    return t, zp, light + zp, heavy + zp
 
 
 def fig_side_view(base_config, gamma, path, overwrite=False):

@@ -26,6 +26,23 @@ def rod_axis(quat) -> np.ndarray:
     return np.stack([2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)], axis=-1)
 
 
+def end_heights(rod, com_m, quat):
+    """Heights [m] above the plate of the lowest points of the light and of the heavy end,
+    each (T,), from a plate-frame track com_m (T, 3) and quat (T, 4) of ``rod``."""
+    u = rod_axis(quat)
+    centre = com_m - u * rod.com_body_m()[2]
+    sin_tilt = np.sqrt(np.clip(1 - u[:, 2] ** 2, 0, 1))
+    ends = []
+    for sign in (+1, -1):
+        if rod.shape == "cylinder":
+            zc = centre[:, 2] + sign * 0.5 * rod.length_m * u[:, 2]
+            ends.append(zc - rod.radius_m * sin_tilt)
+        else:
+            zc = centre[:, 2] + sign * (0.5 * rod.length_m - rod.radius_m) * u[:, 2]
+            ends.append(zc - rod.radius_m)
+    return ends[0], ends[1]
+
+
 def horizontal_axis(quat) -> np.ndarray:
     """Unit horizontal projection of the rod axis, shape (F, 2)."""
     u = rod_axis(quat)[..., :2]

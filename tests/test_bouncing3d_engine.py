@@ -5,6 +5,7 @@ import pytest
 
 from bouncing3d.engine import EngineSettings, PlateWorld, plate_gravity_m_s2, G_M_S2
 from bouncing3d.rod import Rod
+from bouncing3d.stats import end_heights
 from bouncing3d.run import RunConfig, simulate, drop_test, heading_quaternion, initial_pose
 
 
@@ -104,8 +105,11 @@ def test_penetration_stays_below_two_percent_of_the_diameter():
     for gamma in (0.8, 5.0):
         for r in simulate(RunConfig(gamma=gamma, duration_s=2.0, seeds=(0, 1))):
             assert r.max_penetration_m < 0.02 * rod.diameter_m
-            # never below the plate: the lowest point of the rod
-            assert np.all(r.com_m[:, 2] > rod.radius_m * 0.5)
+            # the lowest point of the rod, from its track, never sinks that far into the plate
+            lowest = np.minimum(*end_heights(rod, r.com_m, r.quat))
+            assert lowest.min() > -0.02 * rod.diameter_m
+            if gamma < 1:       # resting on the plate: the lowest point touches it
+                assert np.abs(lowest[len(lowest) // 2:]).max() < 0.02 * rod.diameter_m
 
 
 def test_bad_settings_are_refused_by_name():

@@ -62,13 +62,17 @@ def test_without_friction_there_is_no_horizontal_motion():
 SEEDS = tuple(range(8))
 
 
-def test_symmetric_rod_has_no_drift_and_polar_rod_drifts_to_its_light_end():
-    sym, _ = drifts(RunConfig(gamma=3.0, duration_s=8.0, seeds=SEEDS,
+@pytest.mark.parametrize("tie_break", ["alternate", "plus"])
+def test_symmetric_rod_has_no_drift_and_polar_rod_drifts_to_its_light_end(tie_break):
+    """Over the seeds and seed by seed; "plus" builds every rod the same way, so a bias of
+    the collision shape toward one end cannot cancel between seeds."""
+    sym, _ = drifts(RunConfig(gamma=3.0, duration_s=8.0, seeds=SEEDS, tie_break=tie_break,
                               rod=Rod(com_offset_fraction=0.0)))
-    pol, _ = drifts(RunConfig(gamma=3.0, duration_s=8.0, seeds=SEEDS))
+    pol, _ = drifts(RunConfig(gamma=3.0, duration_s=8.0, seeds=SEEDS, tie_break=tie_break))
     ms, ss = mean_sem(sym)
     mp, sp = mean_sem(pol)
     assert abs(ms) < 3 * ss
+    assert np.abs(sym).max() < 0.1 * mp, "every symmetric seed below a tenth of the polar drift"
     assert mp > 10 * sp and mp > 20 * abs(ms)
 
 
@@ -115,6 +119,14 @@ def test_internal_length_scale_does_not_matter_long(gamma, scale):
                             settings=EngineSettings(length_scale=scale)))
     ok, vals = agree(a, b)
     assert ok, vals
+
+
+def test_halving_the_time_step_at_gamma_3_changes_the_drift_by_less_than_its_error_or_ten_percent():
+    """The quick version of the slow test below: one Gamma, 4 seeds x 10 s."""
+    res = convergence(RunConfig(gamma=3.0, duration_s=10.0, seeds=tuple(range(4))))
+    v = res["v_parallel_mm_s"]
+    assert abs(v["coarse"]) > 10.0, v
+    assert abs(v["change"]) < max(v["change_sem"], 0.1 * abs(v["coarse"])), v
 
 
 @pytest.mark.slow

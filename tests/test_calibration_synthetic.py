@@ -150,6 +150,19 @@ def test_a_minority_of_locked_seeds_is_left_out_of_the_fit():
     assert kept["drift"] < 0.95 * clean["drift"]
 
 
+def test_bootstrap_errors_equal_the_spread_of_fits_over_independent_data():
+    """Ten independent data sets of 24 rods: the spread of the fitted values over them
+    equals the bootstrap error of one fit (measured 0.95-1.05); errors inflated or hidden
+    twofold fall outside (0.6, 1.6)."""
+    fits = [fit.fit_gamma(free_tracks(TRUE["F"], TRUE["V"], TRUE["gamma_friction"], 0.6,
+                                      n_rods=24, seed=200 + k),
+                          fit.FitSettings(taus=TAUS, tau_noise=0.6, n_boot=30)) for k in range(10)]
+    for key in TRUE:
+        spread = np.std([r[key] for r in fits], ddof=1)
+        error = np.median([r[key + "_err"] for r in fits])
+        assert 0.6 < spread / error < 1.6, (key, spread, error)
+
+
 @pytest.mark.slow
 def test_bootstrap_errors_cover_the_truth_with_eight_long_seeds():
     """The regime of the shipped default: 8 seeds x 60 s (2700 t0) at the Gamma = 2 values.

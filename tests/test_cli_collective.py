@@ -115,9 +115,33 @@ def test_analyze_prints_every_measure(tmp_path, capsys):
                 "velocity_field", "velocity_correlation", "velocity_orientation_angle"):
         assert key in res
     assert res["input"]["tau"] == 5.0 and res["input"]["frames"] == 49   # frames from t = 6
-    assert -1.0 <= res["nearest_neighbour_order"]["Q"] <= 1.0
     code, _, err = _run(capsys, "analyze", str(out), "--tau", "1000")
     assert code == 2 and "tau=1000" in err
+
+
+def test_analyze_gives_the_known_measures_of_a_known_configuration(tmp_path, capsys):
+    """A lattice of rods, each perpendicular to its nearest neighbour (2 d away along x; the
+    next row is 5 d away), translated rigidly at 0.01 d/t0: Q = -1 and C(r) = 1 at every
+    distance."""
+    from types import SimpleNamespace
+    x, y = np.meshgrid(np.arange(-6.0, 6.1, 2.0), np.arange(-5.0, 5.1, 5.0))
+    pos0 = np.column_stack([x.ravel(), y.ravel()])
+    theta = np.where(np.rint(pos0[:, 0] / 2).astype(int) % 2 == 0, 0.0, np.pi / 2)
+    n, velocity = len(pos0), np.array([0.01, 0.0])
+    config = {"model": {"n_rods": n, "radius": 10.0, "aspect_ratio": 1.5}, "run": {"seed": 0}}
+    path = tmp_path / "lattice.h5"
+    with trajectory.create(path, n, config, 1.0) as f:
+        write = trajectory.TrajectoryWriter(f)
+        for step in range(31):
+            state = SimpleNamespace(step=step, pos=pos0 + velocity * step, theta=theta,
+                                    vel=np.tile(velocity, (n, 1)), omega=np.zeros(n))
+            write(SimpleNamespace(state=state, run=SimpleNamespace(dt=1.0)))
+    code, stdout, _ = _run(capsys, "analyze", str(path), "--json", "--tau", "5", "--from-time", "0")
+    assert code == 0
+    res = json.loads(stdout)
+    assert res["nearest_neighbour_order"]["Q"] == pytest.approx(-1.0, abs=1e-12)
+    c = [v for v in res["velocity_correlation"]["C"] if v is not None]
+    assert len(c) >= 3 and np.allclose(c, 1.0)
 
 
 def test_plot_and_movie_commands(tmp_path, capsys):

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from reduced2d import contact
+from reduced2d.params import RunParams
 from helpers import make_state, momenta, simulate, undriven
 
 
@@ -38,9 +39,18 @@ def test_head_on_restitution_matches_dashpot(speed):
     assert np.abs(sim.state.vel[:, 1]).max() < 1e-12 and np.abs(sim.state.omega).max() < 1e-12
 
 
-def test_restitution_parameter_holds_at_its_speed():
-    model = undriven(restitution=0.7, restitution_speed=0.2)
-    assert contact.restitution(model.damping, model.stiffness, 0.5, 0.2) == pytest.approx(0.7, abs=1e-6)
+@pytest.mark.parametrize("e, speed", [(0.7, 0.2), (0.5, 0.1), (0.9, 1.0)])
+def test_restitution_parameter_holds_at_its_speed(e, speed):
+    """A head-on collision at the restitution speed, integrated by the production engine at
+    the production time step, rebounds with the restitution asked for."""
+    model = undriven(restitution=e, restitution_speed=speed, friction_coefficient=0.0)
+    dt = RunParams().dt
+    state = make_state(pos=[[-1.005, 0.0], [1.005, 0.0]], theta=[0.0, np.pi],
+                       vel=[[speed / 2, 0.0], [-speed / 2, 0.0]])
+    t_contact = contact.contact_duration(model.damping, model.stiffness, 0.5, speed)
+    assert t_contact > 20 * dt, "the contact is resolved in time"
+    sim = simulate(model, state, dt, int((0.01 / speed + 3 * t_contact) / dt))
+    assert -(sim.state.vel[0, 0] - sim.state.vel[1, 0]) / speed == pytest.approx(e, abs=2e-3)
 
 
 def test_elastic_wall_reflects_rod():
