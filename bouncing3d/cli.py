@@ -1,6 +1,6 @@
 """Command line: ``rods-bounce`` (also ``python -m bouncing3d``).
 
-Subcommands: run, sweep, summary, plot, convergence, drop.  Numbers go to
+Subcommands: run, sweep, scan, summary, plot, wall, wall-summary, convergence, drop.  Numbers go to
 stdout as JSON with --json; errors exit with status 2 and one line on stderr.
 Options may also come from a TOML file (--config) with tables [rod], [engine]
 and [run]; command-line options override it.
@@ -175,6 +175,29 @@ def cmd_plot(a):
     _print({"figures": paths}, a.json) if a.json else print("\n".join(paths))
 
 
+def cmd_wall(a):
+    from .sweep import parse_gammas, executor as sweep_executor
+    from .wall import run_wall, summarize_wall
+    angles = parse_gammas(a.angles, "angles", 0.0, 89.999)
+    if a.seeds < 1:
+        raise ValueError(f"seeds must be >= 1, got {a.seeds}")
+    base = _base_config(a, a.gamma, a.duration, [0])
+    if a.distance_l is not None:
+        from dataclasses import replace
+        base = replace(base, wall_distance_m=a.distance_l * base.rod.length_m)
+    with sweep_executor(a.workers, a.scheduler, own_default=True) as executor:
+        run_wall(a.out, base, angles, range(a.first_seed, a.first_seed + a.seeds), executor,
+                 overwrite=a.overwrite, resume=a.resume)
+    _print(_json_clean(summarize_wall(a.out)), a.json)
+
+
+def cmd_wall_summary(a):
+    from .wall import summarize_wall
+    if not os.path.exists(a.file):
+        raise FileNotFoundError(f"no such file: {a.file}")
+    _print(_json_clean(summarize_wall(a.file)), a.json)
+
+
 def cmd_convergence(a):
     from .convergence import convergence
     base = _base_config(a, a.gamma, a.duration, range(a.seeds))
@@ -243,6 +266,29 @@ def build_parser() -> argparse.ArgumentParser:
     pl.add_argument("--overwrite", action="store_true")
     pl.add_argument("--json", action="store_true")
     pl.set_defaults(func=cmd_plot)
+
+    w = sub.add_parser("wall", help="rods drifting into a wall at given angles -> HDF5 + stay statistics")
+    w.add_argument("--gamma", type=float, required=True, help="Gamma = A w^2 / g, 0 to 10")
+    w.add_argument("--aspect", dest="aspect_ratio", type=float, default=None,
+                   help="aspect ratio l/d (the paper's rod stretched; default its 2.0)")
+    w.add_argument("--angles", default="0:80:10", help="angles of incidence [deg]: start:stop:step or a,b,c")
+    w.add_argument("--seeds", type=int, default=8, help="rods per angle")
+    w.add_argument("--first-seed", type=int, default=0)
+    w.add_argument("--duration", type=float, default=20.0, help="simulated seconds per run")
+    w.add_argument("--distance-l", type=float, default=None,
+                   help="start distance of the centres from the wall, in rod lengths (default 1.5)")
+    w.add_argument("--out", required=True)
+    w.add_argument("--workers", type=int, default=None, help="local processes (default: cores)")
+    w.add_argument("--scheduler", default=None, help="dask.distributed scheduler address")
+    w.add_argument("--overwrite", action="store_true")
+    w.add_argument("--resume", action="store_true", help="skip runs already in --out")
+    _add_model_options(w)
+    w.set_defaults(func=cmd_wall)
+
+    ws = sub.add_parser("wall-summary", help="stay statistics per (Gamma, aspect ratio, angle) of a wall file")
+    ws.add_argument("file")
+    ws.add_argument("--json", action="store_true")
+    ws.set_defaults(func=cmd_wall_summary)
 
     c = sub.add_parser("convergence", help="rerun with half the time step and tighter settings")
     c.add_argument("--gamma", type=float, required=True)

@@ -29,6 +29,10 @@ from .rod import Rod
 from .constants import G_M_S2
 
 
+WALL_HEIGHT_M = 0.02        # the wall of PlateWorld: 4 rod diameters tall,
+WALL_THICKNESS_M = 0.01     # and 1 cm thick [m]
+
+
 @dataclass(frozen=True)
 class EngineSettings:
     """Numerical settings (SI).
@@ -108,10 +112,15 @@ class PlateWorld:
     flips : per rod, whether its collision shape is built turned end for end
         (the same geometry; it only changes which end Bullet's cylinder support
         function picks when the axis is exactly horizontal).  Default: none.
+    wall_y_m : if given, a vertical wall fixed to the plate whose face is the plane
+        y = wall_y_m (rods on the side y < wall_y_m), WALL_HEIGHT_M tall, spanning the
+        plate; its contact with a rod has the rod's friction and restitution (the
+        container is aluminium like the plate).  Its contacts are in :meth:`wall_contacts`.
     """
 
     def __init__(self, rod: Rod, poses, gamma: float, frequency_hz: float,
-                 settings: EngineSettings = EngineSettings(), flips=None):
+                 settings: EngineSettings = EngineSettings(), flips=None,
+                 wall_y_m: float | None = None):
         self.rod, self.gamma, self.frequency_hz, self.settings = rod, gamma, frequency_hz, settings
         self.s = float(settings.length_scale)
         self._w = 2 * math.pi * frequency_hz
@@ -152,6 +161,20 @@ class PlateWorld:
         pb.changeDynamics(self.plate, -1, lateralFriction=1.0, restitution=1.0,
                           rollingFriction=0.0, spinningFriction=0.0,
                           contactProcessingThreshold=0.0, physicsClientId=c)
+
+        self.wall = None
+        if wall_y_m is not None:
+            wall_shape = pb.createCollisionShape(
+                pb.GEOM_BOX, halfExtents=[hw, WALL_THICKNESS_M * s / 2, WALL_HEIGHT_M * s / 2],
+                physicsClientId=c)
+            self.wall = pb.createMultiBody(
+                baseMass=0.0, baseCollisionShapeIndex=wall_shape,
+                basePosition=[0, (wall_y_m + WALL_THICKNESS_M / 2) * s, WALL_HEIGHT_M * s / 2],
+                physicsClientId=c)
+            pb.changeDynamics(self.wall, -1, lateralFriction=1.0, restitution=1.0,
+                              rollingFriction=0.0, spinningFriction=0.0,
+                              contactProcessingThreshold=0.0, physicsClientId=c)
+            pb.setCollisionFilterGroupMask(self.wall, -1, 1, 2, physicsClientId=c)
 
         flips = [False] * len(poses) if flips is None else list(flips)
         if len(flips) != len(poses):
@@ -299,15 +322,24 @@ class PlateWorld:
         position correction a resting rod keeps the few-micrometre overlap of
         its landing until it lifts off.)
         """
+        return self._contacts_with(self.plate)
+
+    def wall_contacts(self):
+        """As :meth:`contacts`, for the rods' contacts with the wall (none without one)."""
+        return [] if self.wall is None else self._contacts_with(self.wall)
+
+    def _contacts_with(self, body: int):
         out = []
-        s, plate, index = self.s, self.plate, self._index
+        s, index = self.s, self._index
         for cp in pb.getContactPoints(physicsClientId=self.cid):
             if cp[9] <= 0.0:
                 continue
-            if cp[1] == plate:
+            if cp[1] == body:
                 i, p = index.get(cp[2]), cp[6]
-            else:
+            elif cp[2] == body:
                 i, p = index.get(cp[1]), cp[5]
+            else:
+                continue
             if i is not None:
                 out.append((i, (p[0] / s, p[1] / s, p[2] / s), cp[8] / s, cp[9] / s))
         return out

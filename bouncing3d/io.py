@@ -9,6 +9,9 @@ Layout (schema ``polarrods.bouncing3d`` version 1)::
         t_s (F,)  com_m (F, 3)  quat (F, 4)            track, plate frame, SI
         impact_t_s, impact_phase_rad, impact_end, impact_flight_s (I,)
         liftoff_t_s (L,)
+        wall_contact_t_s, wall_release_t_s (W,)       runs with a wall only
+    /runs/<name> of a wall experiment (kind "wall") are named by angle and seed
+                      and carry the attrs angle_deg, wall_distance_m as well
 
 A group is marked complete only after all its datasets are written, and the
 file is flushed after each group, so an interrupted sweep keeps every run
@@ -27,6 +30,7 @@ import numpy as np
 SCHEMA, SCHEMA_VERSION = "polarrods.bouncing3d", 1
 DATASETS = ("t_s", "com_m", "quat", "impact_t_s", "impact_phase_rad", "impact_end",
             "impact_flight_s", "liftoff_t_s")
+WALL_DATASETS = ("wall_contact_t_s", "wall_release_t_s")      # written when present
 
 
 def versions() -> dict:
@@ -70,18 +74,21 @@ def _open_for_append(path: str, tries: int = 120, wait_s: float = 0.5):
             time.sleep(wait_s)
 
 
-def append_run(path: str, gamma: float, result) -> None:
-    """Write one :class:`bouncing3d.run.RunResult` into the file and flush."""
+def append_run(path: str, gamma: float, result, name: str | None = None,
+               attrs: dict | None = None) -> None:
+    """Write one :class:`bouncing3d.run.RunResult` into the file and flush; ``name``
+    (default :func:`run_name`) and extra ``attrs`` for runs keyed by more than Gamma."""
     with _open_for_append(path) as f:
-        name = run_name(gamma, result.seed)
+        name = name or run_name(gamma, result.seed)
         if name in f["runs"]:
             del f["runs"][name]
         g = f["runs"].create_group(name)
         g.attrs.update(gamma=float(gamma), seed=int(result.seed),
                        heading0_rad=float(result.heading0_rad),
                        max_penetration_m=float(result.max_penetration_m),
-                       wall_s=float(result.wall_s), complete=False)
-        for k in DATASETS:
+                       wall_s=float(result.wall_s), complete=False, **(attrs or {}))
+        present = [k for k in WALL_DATASETS if getattr(result, k, None) is not None]
+        for k in DATASETS + tuple(present):
             g.create_dataset(k, data=np.asarray(getattr(result, k)), compression="gzip"
                              if np.asarray(getattr(result, k)).size > 1000 else None)
         g.attrs["complete"] = True
@@ -109,9 +116,8 @@ def read(path: str) -> tuple[dict, dict]:
         for name, g in f["runs"].items():
             if not g.attrs.get("complete", False):
                 continue
-            r = {k: g[k][()] for k in DATASETS}
-            r.update({k: g.attrs[k] for k in ("gamma", "seed", "heading0_rad",
-                                              "max_penetration_m", "wall_s")})
+            r = {k: g[k][()] for k in DATASETS + WALL_DATASETS if k in g}
+            r.update({k: v for k, v in g.attrs.items() if k != "complete"})
             runs.setdefault(float(r["gamma"]), []).append(r)
     for v in runs.values():
         v.sort(key=lambda r: r["seed"])

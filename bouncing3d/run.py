@@ -42,6 +42,9 @@ class RunConfig:
         a symmetric rod a drift of ~0.4 mm/s toward body +z at Gamma = 3; with
         "alternate" that bias averages out over seeds (docs/bouncing3d.md).
     spacing_m : distance between rods' starting points [m].
+    wall_distance_m : if given, a wall fixed to the plate at this distance [m] from
+        every rod's starting centre, on the +y side (a rod heading pi/2 - a meets it
+        at the angle of incidence a); at least half a rod length plus its radius.
     """
 
     gamma: float
@@ -53,6 +56,7 @@ class RunConfig:
     tilt_rad: float = 0.0
     tie_break: str = "alternate"
     spacing_m: float = 1.0
+    wall_distance_m: float | None = None
     rod: Rod = field(default_factory=Rod)
     settings: EngineSettings = field(default_factory=EngineSettings)
 
@@ -63,6 +67,9 @@ class RunConfig:
         _check("frame_rate_hz", self.frame_rate_hz, 1.0, 1.0 / self.settings.time_step_s)
         _check("spacing_m", self.spacing_m, 0.0, 10.0)
         _check("tilt_rad", self.tilt_rad, 0.0, 0.5)
+        if self.wall_distance_m is not None:
+            _check("wall_distance_m", self.wall_distance_m,
+                   0.5 * self.rod.length_m + self.rod.radius_m, 1.0)
         if self.tie_break not in ("alternate", "plus", "minus"):
             raise ValueError(f"tie_break must be 'alternate', 'plus' or 'minus', got {self.tie_break!r}")
         if len(self.seeds) < 1:
@@ -94,7 +101,9 @@ class RunResult:
     body orientation (x, y, z, w; body z axis points to the light end);
     impact_t_s, impact_phase_rad, impact_end (+1 light, -1 heavy, 0 both),
     impact_flight_s (free flight before the impact) all (I,); liftoff_t_s (L,);
-    max_penetration_m the deepest contact seen; wall_s the world's wall time.
+    max_penetration_m the deepest contact seen; wall_s the world's wall time;
+    with a wall, wall_contact_t_s (W,) the times a contact with it began and
+    wall_release_t_s the times one ended (else None).
     """
 
     seed: int
@@ -109,6 +118,8 @@ class RunResult:
     liftoff_t_s: np.ndarray
     max_penetration_m: float
     wall_s: float
+    wall_contact_t_s: np.ndarray | None = None
+    wall_release_t_s: np.ndarray | None = None
 
 
 def _check(name, v, lo, hi):
@@ -205,8 +216,10 @@ def simulate(config: RunConfig, progress=None) -> list[RunResult]:
     rough = rod.roughness_slope_rad
     rngs = [roughness_rng(s) for s in config.seeds]
     slopes = [{END_LIGHT: None, END_HEAVY: None} for _ in range(n)]   # released lying: no landing
+    at_wall, wall_on, wall_off = set(), [[] for _ in range(n)], [[] for _ in range(n)]
     t0 = time.perf_counter()
-    with PlateWorld(rod, poses, config.gamma, config.frequency_hz, st, flips) as world:
+    with PlateWorld(rod, poses, config.gamma, config.frequency_hz, st, flips,
+                    config.wall_distance_m) as world:
         for i in range(n):
             com[i, 0], quat[i, 0] = world.com_pose(i)
         f = 1
@@ -244,6 +257,13 @@ def simulate(config: RunConfig, progress=None) -> list[RunResult]:
                     lift[i].append(t)
                     last_contact_t[i] = t - dt
                 touching = now
+            if world.wall is not None:
+                now = {c[0] for c in world.wall_contacts()}
+                for i in now - at_wall:
+                    wall_on[i].append(t)
+                for i in at_wall - now:
+                    wall_off[i].append(t)
+                at_wall = now
             if step % every == 0:
                 for i in range(n):
                     com[i, f], quat[i, f] = world.com_pose(i)
@@ -264,6 +284,9 @@ def simulate(config: RunConfig, progress=None) -> list[RunResult]:
                              impact_phase_rad=a[:, 1], impact_end=a[:, 2].astype(np.int8),
                              impact_flight_s=a[:, 3], liftoff_t_s=np.array(lift[i], float),
                              max_penetration_m=float(pen[i]), wall_s=wall))
+        if config.wall_distance_m is not None:
+            out[-1].wall_contact_t_s = np.array(wall_on[i], float)
+            out[-1].wall_release_t_s = np.array(wall_off[i], float)
     return out
 
 

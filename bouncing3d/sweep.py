@@ -21,8 +21,9 @@ from . import io
 from .run import RunConfig, simulate
 
 
-def parse_gammas(text: str) -> list[float]:
-    """'1.5:5:0.25' (start:stop:step, stop included) or '1,2,3' -> list of Gamma."""
+def parse_gammas(text: str, name: str = "gammas", lo: float = 0.0, hi: float = 10.0) -> list[float]:
+    """'1.5:5:0.25' (start:stop:step, stop included) or '1,2,3' -> list of values in
+    [lo, hi] (Gamma by default; errors name ``name``)."""
     try:
         if ":" in text:
             a, b, s = (float(x) for x in text.split(":"))
@@ -33,9 +34,9 @@ def parse_gammas(text: str) -> list[float]:
         else:
             vals = [float(x) for x in text.split(",") if x.strip()]
     except ValueError:
-        raise ValueError(f"gammas must be 'start:stop:step' or a comma list, got {text!r}") from None
-    if not vals or any(not (0.0 <= g <= 10.0) for g in vals):
-        raise ValueError(f"gammas must lie in [0, 10], got {text!r}")
+        raise ValueError(f"{name} must be 'start:stop:step' or a comma list, got {text!r}") from None
+    if not vals or any(not (lo <= g <= hi) for g in vals):
+        raise ValueError(f"{name} must lie in [{lo:g}, {hi:g}], got {text!r}")
     return vals
 
 

@@ -1,0 +1,1 @@
+"""Leaf package of what every layer shares; imports nothing else of the project."""

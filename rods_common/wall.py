@@ -1,0 +1,84 @@
+"""A rod's encounter with a flat wall, from its track: the measure shared by the 3D rod
+(``rods-bounce wall-summary``) and the 2D model (``rods-collective wall``), so both report the
+same quantities under the same keys.
+
+Lengths in rod diameters d, times in seconds, angles in degrees. The heading angle is the angle
+between the rod's heading (its drive direction, toward the light end) and the wall's normal
+pointing into the wall: 0 facing the wall head on, 90 along it, 180 facing away.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+#: a frame counts as touching when the rod's nearest point is within this of the wall [d]
+TOUCH_GAP_D = 0.05
+#: the axis counts as tilted above this elevation [rad]
+TILT_RAD = 0.2
+#: the wall-side end counts as climbing when its lowest point is this far above the plate [d]
+CLIMB_D = 0.5
+#: bins of the heading on leaving [deg]
+ANGLE_EDGES_DEG = tuple(range(0, 181, 20))
+
+
+def encounter(t_s, gap_d, centre_distance_d, heading_deg, escape_distance_d, tilt_rad=None,
+              climb_d=None) -> dict:
+    """One rod's first stay at the wall.
+
+    t_s (F,) frame times; gap_d (F,) distance from the rod's nearest point to the wall (<= 0 in
+    contact); centre_distance_d (F,) of its centre; heading_deg (F,) as in the module's text;
+    escape_distance_d the centre distance at which the rod has left (one rod length);
+    tilt_rad (F,) axis elevation and climb_d (F,) height of the wall-side end's lowest point
+    above the plate, where the model has them (3D), else None.
+
+    The stay runs from the first touching frame to the first later frame whose centre is
+    farther than ``escape_distance_d``; a rod still there at the end is censored at the last
+    frame (``escaped`` False).
+    """
+    t, gap, centre = (np.asarray(x, float) for x in (t_s, gap_d, centre_distance_d))
+    touching = np.nonzero(gap <= TOUCH_GAP_D)[0]
+    if touching.size == 0:
+        return {"touched": False}
+    k0 = int(touching[0])
+    away = np.nonzero(centre[k0:] > escape_distance_d)[0]
+    escaped = away.size > 0
+    k1 = k0 + int(away[0]) if escaped else len(t) - 1
+    heading = np.asarray(heading_deg, float)
+    out = {"touched": True, "first_contact_s": float(t[k0]), "escaped": bool(escaped),
+           "residence_s": float(t[k1] - t[k0]), "incidence_deg": float(heading[k0]),
+           "leaving_heading_deg": float(heading[k1]) if escaped else None,
+           "touching_fraction": float(np.mean(gap[k0:k1 + 1] <= TOUCH_GAP_D))}
+    for key, series, limit in (("tilt_fraction", tilt_rad, TILT_RAD), ("climb_fraction", climb_d, CLIMB_D)):
+        out[key] = None if series is None else float(np.mean(np.abs(np.asarray(series)[k0:k1 + 1]) > limit))
+    return out
+
+
+def _mean_sem(values):
+    x = np.asarray([v for v in values if v is not None], float)
+    if x.size == 0:
+        return None, None
+    return float(x.mean()), (float(x.std(ddof=1) / math.sqrt(x.size)) if x.size > 1 else None)
+
+
+def summary(encounters) -> dict:
+    """The keys shared by both commands, over the rods of one (Gamma, aspect ratio, angle):
+    residence_time_s and residence_time_sem_s (over the rods that touched, censored stays
+    counted at their censored length: a lower bound when escape_fraction < 1),
+    escape_fraction, the leaving heading (mean, sd and counts in ANGLE_EDGES_DEG bins),
+    incidence, touching, tilt and climb fractions (None where the model has no tilt)."""
+    touched = [e for e in encounters if e["touched"]]
+    out = {"n_rods": len(encounters), "n_touched": len(touched)}
+    out["residence_time_s"], out["residence_time_sem_s"] = _mean_sem(e["residence_s"] for e in touched)
+    out["escape_fraction"] = float(np.mean([e["escaped"] for e in touched])) if touched else None
+    leaving = np.array([e["leaving_heading_deg"] for e in touched if e["escaped"]], float)
+    out["leaving_heading_mean_deg"] = float(leaving.mean()) if leaving.size else None
+    out["leaving_heading_sd_deg"] = float(leaving.std(ddof=1)) if leaving.size > 1 else None
+    out["leaving_heading_counts"] = np.histogram(leaving, bins=ANGLE_EDGES_DEG)[0].tolist()
+    out["leaving_heading_edges_deg"] = list(ANGLE_EDGES_DEG)
+    for key, sem_key in (("incidence_deg", "incidence_sem_deg"),
+                         ("touching_fraction", "touching_fraction_sem"),
+                         ("tilt_fraction", "tilt_fraction_sem"),
+                         ("climb_fraction", "climb_fraction_sem")):
+        out[key], out[sem_key] = _mean_sem(e[key] for e in touched)
+    return out
