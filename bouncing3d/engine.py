@@ -54,6 +54,11 @@ class EngineSettings:
         btMultiBody (same results in the drop test; off by default).
     plate_half_width_m, plate_thickness_m : the box plate [m].
     plate_shape : "box" (default) or "plane" (GEOM_PLANE).
+    cone_friction : Bullet's cone approximation of Coulomb friction instead of its
+        pyramid.  Both are anisotropic in the lab frame: a rod sliding on the plate
+        at 15-30 degrees from a lab axis feels a friction force up to 14 degrees
+        (pyramid) or 6 degrees (cone) off the slip direction, and a spin
+        (docs/bouncing3d.md; ``RunConfig.frame_turns`` randomises the lab axes).
     rod_segments : 1 = one convex cylinder (Bullet adds one contact point per
         step, so a flat landing is taken one end first); n > 1 = the same
         cylinder as n coaxial slices (a flat landing touches along the whole
@@ -74,6 +79,7 @@ class EngineSettings:
     plate_thickness_m: float = 0.02
     plate_shape: str = "box"
     rod_segments: int = 1
+    cone_friction: bool = True
 
     def __post_init__(self):
         for name, lo, hi in (("time_step_s", 1e-6, 1e-2), ("length_scale", 1.0, 1e4),
@@ -141,7 +147,7 @@ class PlateWorld:
             restitutionVelocityThreshold=settings.restitution_velocity_threshold_m_s * s,
             contactSlop=0.0, warmStartingFactor=0.0,
             erp=settings.erp, contactERP=settings.erp, frictionERP=settings.erp,
-            globalCFM=0.0, solverResidualThreshold=0.0, enableConeFriction=0,
+            globalCFM=0.0, solverResidualThreshold=0.0, enableConeFriction=int(settings.cone_friction),
             deterministicOverlappingPairs=1, allowedCcdPenetration=0.0,
             enableSAT=0, minimumSolverIslandSize=1, maxNumCmdPer1ms=0,
             constraintSolverType=pb.CONSTRAINT_SOLVER_LCP_SI,
@@ -283,6 +289,35 @@ class PlateWorld:
         it into every contact point it updates in the next step."""
         pb.changeDynamics(self.rods[i], -1, restitution=float(restitution),
                           physicsClientId=self.cid)
+
+    def near_plate(self, i: int) -> bool:
+        """Whether rod i has any point in its contact manifold with the plate (touching
+        or within the contact breaking threshold)."""
+        return len(pb.getContactPoints(bodyA=self.rods[i], bodyB=self.plate,
+                                       physicsClientId=self.cid)) > 0
+
+    def turn_about_vertical(self, i: int, angle_rad: float) -> None:
+        """Turn rod i, its velocities and the wall (if any) by ``angle_rad`` about the
+        vertical through the rod's centre of mass.  The plate is flat and infinite and
+        gravity vertical, so a free rod's motion is the same up to this rotation; only
+        the engine's own lab-fixed directions (its friction basis) are turned with it.
+        The wall turns rigidly with the rod, so a contact with it is kept as it is."""
+        c = self.cid
+        ca, sa = math.cos(angle_rad), math.sin(angle_rad)
+        qz = (0.0, 0.0, math.sin(0.5 * angle_rad), math.cos(0.5 * angle_rad))
+        b = self.rods[i]
+        p, q = pb.getBasePositionAndOrientation(b, physicsClientId=c)
+        v, w = pb.getBaseVelocity(b, physicsClientId=c)
+        pb.resetBasePositionAndOrientation(b, p, pb.multiplyTransforms((0, 0, 0), qz, (0, 0, 0), q)[1],
+                                           physicsClientId=c)
+        pb.resetBaseVelocity(b, [ca * v[0] - sa * v[1], sa * v[0] + ca * v[1], v[2]],
+                             [ca * w[0] - sa * w[1], sa * w[0] + ca * w[1], w[2]], physicsClientId=c)
+        if self.wall is not None:
+            pw, qw = pb.getBasePositionAndOrientation(self.wall, physicsClientId=c)
+            dx, dy = pw[0] - p[0], pw[1] - p[1]
+            pb.resetBasePositionAndOrientation(
+                self.wall, [p[0] + ca * dx - sa * dy, p[1] + sa * dx + ca * dy, pw[2]],
+                pb.multiplyTransforms((0, 0, 0), qz, (0, 0, 0), qw)[1], physicsClientId=c)
 
     def set_velocity(self, i: int, v_m_s, w_rad_s) -> None:
         pb.resetBaseVelocity(self.rods[i], list(np.asarray(v_m_s, float) * self.s),

@@ -42,6 +42,15 @@ class RunConfig:
         a symmetric rod a drift of ~0.4 mm/s toward body +z at Gamma = 3; with
         "alternate" that bias averages out over seeds (docs/bouncing3d.md).
     spacing_m : distance between rods' starting points [m].
+    frame_turns : turn each rod, with its velocities, by a random angle about the
+        vertical through its centre of mass once in every flight (no point of it in a
+        contact manifold with the plate) and record its track turned back.  Bullet's
+        friction is anisotropic in the lab frame (its pyramid, or cone, approximation
+        has lab-fixed directions): without this a bouncing rod's heading locks onto
+        the lab axes (onto the diagonals with cone friction) within half a second at
+        Gamma = 2 to 4 (docs/bouncing3d.md).  The plate is flat and infinite and
+        gravity vertical, so the turn changes nothing else.  A world with a wall
+        holds one rod, and the wall turns with it.
     wall_distance_m : if given, a wall fixed to the plate at this distance [m] from
         every rod's starting centre, on the +y side (a rod heading pi/2 - a meets it
         at the angle of incidence a); at least half a rod length plus its radius.
@@ -57,6 +66,7 @@ class RunConfig:
     tie_break: str = "alternate"
     spacing_m: float = 1.0
     wall_distance_m: float | None = None
+    frame_turns: bool = True
     rod: Rod = field(default_factory=Rod)
     settings: EngineSettings = field(default_factory=EngineSettings)
 
@@ -70,6 +80,9 @@ class RunConfig:
         if self.wall_distance_m is not None:
             _check("wall_distance_m", self.wall_distance_m,
                    0.5 * self.rod.length_m + self.rod.radius_m, 1.0)
+            if self.frame_turns and len(self.seeds) > 1:
+                raise ValueError("a world with a wall and frame_turns holds one rod (seeds "
+                                 f"{list(self.seeds)}): the wall turns with its rod")
         if self.tie_break not in ("alternate", "plus", "minus"):
             raise ValueError(f"tie_break must be 'alternate', 'plus' or 'minus', got {self.tie_break!r}")
         if len(self.seeds) < 1:
@@ -225,6 +238,7 @@ def simulate(config: RunConfig, progress=None) -> list[RunResult]:
         f = 1
         chunk = max(1, n_steps // 200)
         restitution = SpeedDependentRestitution(world, rod)
+        turns = FrameTurns(world, config.seeds) if config.frame_turns else None
         for step in range(1, n_steps + 1):
             restitution.before_step()
             world.step()
@@ -257,6 +271,8 @@ def simulate(config: RunConfig, progress=None) -> list[RunResult]:
                     lift[i].append(t)
                     last_contact_t[i] = t - dt
                 touching = now
+            if turns is not None:
+                turns.after_step(by_rod, step)
             if world.wall is not None:
                 now = {c[0] for c in world.wall_contacts()}
                 for i in now - at_wall:
@@ -266,7 +282,7 @@ def simulate(config: RunConfig, progress=None) -> list[RunResult]:
                 at_wall = now
             if step % every == 0:
                 for i in range(n):
-                    com[i, f], quat[i, f] = world.com_pose(i)
+                    com[i, f], quat[i, f] = world.com_pose(i) if turns is None else turns.pose(i)
                 f += 1
             if progress is not None and step % chunk == 0:
                 progress(chunk * dt)
@@ -288,6 +304,54 @@ def simulate(config: RunConfig, progress=None) -> list[RunResult]:
             out[-1].wall_contact_t_s = np.array(wall_on[i], float)
             out[-1].wall_release_t_s = np.array(wall_off[i], float)
     return out
+
+
+def turn_seed(seed: int) -> np.random.SeedSequence:
+    """Seed of the random frame turns of the rod with this seed (its own stream)."""
+    return np.random.SeedSequence([int(seed), 0x7475726E])
+
+
+class FrameTurns:
+    """The random turns of :attr:`RunConfig.frame_turns`.  A rod is armed while it
+    touches the plate and turned by an angle uniform in [0, 2 pi) at the first
+    checked step after that with no manifold point on the plate.  Its recorded pose is the world
+    pose turned back: com = a + R(-psi) (x - b), quat = q_z(-psi) q, with psi the sum
+    of its turns and a, b its recorded and world positions at the last turn."""
+
+    CHECK_EVERY = 8
+
+    def __init__(self, world: PlateWorld, seeds):
+        self.world = world
+        self.rngs = [np.random.default_rng(turn_seed(s)) for s in seeds]
+        self.psi = [0.0] * len(seeds)
+        self.armed = [False] * len(seeds)
+        self.recorded_at = [world.com_pose(i)[0] for i in range(len(seeds))]
+        self.world_at = [p.copy() for p in self.recorded_at]
+
+    def after_step(self, touching, step: int) -> None:
+        """``touching``: the rods that carried a plate contact force in this step; the
+        manifold is looked at every CHECK_EVERY steps only (a flight lasts longer)."""
+        check = step % self.CHECK_EVERY == 0
+        for i, armed in enumerate(self.armed):
+            if i in touching:
+                self.armed[i] = True
+            elif armed and check and not self.world.near_plate(i):
+                recorded, _ = self.pose(i)
+                angle = float(self.rngs[i].uniform(0.0, 2 * math.pi))
+                self.world_at[i] = self.world.com_pose(i)[0]
+                self.recorded_at[i] = recorded
+                self.world.turn_about_vertical(i, angle)
+                self.psi[i] += angle
+                self.armed[i] = False
+
+    def pose(self, i: int):
+        """(recorded centre of mass [m] (3,), recorded quaternion (x, y, z, w)) of rod i."""
+        p, q = self.world.com_pose(i)
+        c, s = math.cos(self.psi[i]), math.sin(self.psi[i])
+        d = p - self.world_at[i]
+        com = self.recorded_at[i] + np.array([c * d[0] + s * d[1], -s * d[0] + c * d[1], d[2]])
+        back = np.array([0.0, 0.0, -math.sin(0.5 * self.psi[i]), math.cos(0.5 * self.psi[i])])
+        return com, quat_mul(back, q)
 
 
 class SpeedDependentRestitution:

@@ -65,14 +65,16 @@ SEEDS = tuple(range(8))
 @pytest.mark.parametrize("tie_break", ["alternate", "plus"])
 def test_symmetric_rod_has_no_drift_and_polar_rod_drifts_to_its_light_end(tie_break):
     """Over the seeds and seed by seed; "plus" builds every rod the same way, so a bias of
-    the collision shape toward one end cannot cancel between seeds."""
+    the collision shape toward one end cannot cancel between seeds, and the per-seed bound
+    (four seed-to-seed deviations of the polar rod: the noise of an 8 s mean) catches a bias
+    that alternates with the seeds."""
     sym, _ = drifts(RunConfig(gamma=3.0, duration_s=8.0, seeds=SEEDS, tie_break=tie_break,
                               rod=Rod(com_offset_fraction=0.0)))
     pol, _ = drifts(RunConfig(gamma=3.0, duration_s=8.0, seeds=SEEDS, tie_break=tie_break))
     ms, ss = mean_sem(sym)
     mp, sp = mean_sem(pol)
     assert abs(ms) < 3 * ss
-    assert np.abs(sym).max() < 0.1 * mp, "every symmetric seed below a tenth of the polar drift"
+    assert np.abs(sym).max() < 4 * np.std(pol, ddof=1), "every symmetric seed within its noise of 0"
     assert mp > 10 * sp and mp > 20 * abs(ms)
 
 
