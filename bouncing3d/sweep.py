@@ -17,6 +17,8 @@ from dataclasses import replace
 
 from tqdm import tqdm
 
+from rods_common.ranges import parse_values
+
 from . import io
 from .run import RunConfig, simulate
 
@@ -24,20 +26,7 @@ from .run import RunConfig, simulate
 def parse_gammas(text: str, name: str = "gammas", lo: float = 0.0, hi: float = 10.0) -> list[float]:
     """'1.5:5:0.25' (start:stop:step, stop included) or '1,2,3' -> list of values in
     [lo, hi] (Gamma by default; errors name ``name``)."""
-    try:
-        if ":" in text:
-            a, b, s = (float(x) for x in text.split(":"))
-            if s <= 0 or b < a:
-                raise ValueError
-            n = int(round((b - a) / s))
-            vals = [round(a + k * s, 10) for k in range(n + 1) if a + k * s <= b + 1e-9]
-        else:
-            vals = [float(x) for x in text.split(",") if x.strip()]
-    except ValueError:
-        raise ValueError(f"{name} must be 'start:stop:step' or a comma list, got {text!r}") from None
-    if not vals or any(not (lo <= g <= hi) for g in vals):
-        raise ValueError(f"{name} must lie in [{lo:g}, {hi:g}], got {text!r}")
-    return vals
+    return parse_values(text, name, lo, hi)
 
 
 def plan(base: RunConfig, gammas, seeds, rods_per_world: int) -> list[RunConfig]:

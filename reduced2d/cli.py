@@ -1,4 +1,4 @@
-"""``rods-collective``: 2D collective runs (run, resume, info, analyze, plot, movie, export)."""
+"""``rods-collective``: 2D collective runs (run, resume, info, analyze, plot, movie, wall, export)."""
 from __future__ import annotations
 
 import argparse
@@ -87,6 +87,21 @@ def _parser():
     movie.add_argument("--fps", type=float, default=20.0, help="frames per second")
     movie.add_argument("--dpi", type=float, default=100.0, help="resolution")
     movie.add_argument("--no-progress", action="store_true", help="no progress bar")
+    wall = sub.add_parser("wall", help="single calibrated rods drifting into a flat wall: their stays "
+                                       "(the 2D side of rods-bounce wall)")
+    wall.add_argument("--gamma", type=float, required=True, help="calibrated Gamma of the drive")
+    wall.add_argument("--aspect", type=float, default=2.0, help="aspect ratio A_r (default 2)")
+    wall.add_argument("--angles", default="0:80:10", help="angles of incidence (deg): start:stop:step or a,b,c")
+    wall.add_argument("--seeds", type=int, default=8, help="rods per angle (1 to 31)")
+    wall.add_argument("--t-end", type=float, default=900.0, help="time per rod (t0; default 900 = 20 s)")
+    wall.add_argument("--distance-l", type=float, default=1.5,
+                      help="start distance of the centres from the wall, in rod lengths (default 1.5)")
+    wall.add_argument("--seed", type=int, default=0, help="random seed")
+    wall.add_argument("--calibration", default=None, help="calibration file (default: the shipped one)")
+    wall.add_argument("--noise", choices=drive_table.NOISE_CHOICES, default="all",
+                      help="every calibrated noise channel (default) or the axial drive only")
+    wall.add_argument("--extrapolate", action="store_true", help="allow Gamma or A_r outside the calibration")
+    wall.add_argument("--json", action="store_true", help="print the rows as JSON")
     export = sub.add_parser("export", help="the trajectory as GSD, for OVITO, freud and HOOMD's tools")
     export.add_argument("file")
     export.add_argument("out", help="output .gsd file")
@@ -138,6 +153,22 @@ def _sweep(args):
     return {"points": rows}
 
 
+def _wall(args):
+    from rods_common.ranges import parse_values
+    from .params import ModelParams
+    from .wall import wall_summary
+    try:
+        angles = parse_values(args.angles, "--angles", 0.0, 89.999)
+    except ValueError as err:
+        raise ParameterError(str(err)) from None
+    table = drive_table.load(args.calibration)
+    drive = table.at(args.gamma, args.aspect, extrapolate=args.extrapolate, noise=args.noise)
+    t0_s = table.time_unit_s()
+    model = ModelParams(aspect_ratio=args.aspect, **drive)
+    return wall_summary(model, args.gamma, angles, args.seeds, args.t_end, t0_s,
+                        distance_l=args.distance_l, seed=args.seed)
+
+
 def _info(path):
     with trajectory.open_ours(path) as f:
         steps = f["particles/rods/position/step"][()]
@@ -154,6 +185,10 @@ def _info(path):
 def _print(result, as_json):
     if as_json:
         print(json.dumps(result, indent=2))
+    elif isinstance(result, list):                  # rows: one line each
+        for row in result:
+            print("  ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}"
+                            for k, v in row.items() if not isinstance(v, list)))
     else:
         for key, value in result.items():
             if isinstance(value, dict):
@@ -238,6 +273,8 @@ def main(argv=None):
             frames = write_movie(args.file, args.out, args.every, args.fps, args.dpi,
                                  not args.no_progress, args.overwrite)
             result = {"movie": args.out, "frames": frames}
+        elif args.command == "wall":
+            result = _wall(args)
         elif args.command == "export":
             from .export import write_gsd
             _check_folder(args.out, "out")

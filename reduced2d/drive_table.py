@@ -144,6 +144,14 @@ class DriveTable:
         self._by_aspect = {a: [r for r in self.rows if r["aspect_ratio"] == a] for a in self.aspect_ratios}
         self.gammas = np.array(sorted({r["gamma"] for r in self.rows}), float)
 
+    def time_unit_s(self) -> float:
+        """t0 in seconds of the rows (one rod diameter for all: the units of the first row
+        that states them), for the paper's rod sqrt(4.76 mm / g) if none does."""
+        for r in self.rows:
+            if r.get("units", {}).get("time_s"):
+                return float(r["units"]["time_s"])
+        return math.sqrt(4.76e-3 / 9.81)
+
     def _rows_of(self, aspect_ratio: float) -> list:
         return self._by_aspect[float(aspect_ratio)]
 

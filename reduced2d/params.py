@@ -13,6 +13,10 @@ from . import contact
 from .analysis.density import rod_area  # noqa: F401  (re-exported: projected rod area, d^2)
 
 
+MIN_DT = 1e-6        # t0: the shortest time step a run accepts
+MAX_STEPS = 1e11     # the most time steps a run accepts
+
+
 class ParameterError(ValueError):
     """A parameter outside its allowed range; the message names it and the range."""
 
@@ -174,6 +178,10 @@ class RunParams:
     def __post_init__(self):
         for name in ("dt", "t_end", "output_interval", "checkpoint_interval", "skin", "impact_speed"):
             _check(name, getattr(self, name), lo=0.0)
+        _check("dt", self.dt, lo=MIN_DT, lo_open=False, hi=0.1)
+        if self.t_end / self.dt > MAX_STEPS:
+            raise ParameterError(f"t_end / dt must be at most {MAX_STEPS:.0e} steps "
+                                 f"(got {self.t_end:g} / {self.dt:g} = {self.t_end / self.dt:.3g})")
         _check("seed", self.seed, lo=0, lo_open=False, integer=True)
         _check("steps_per_contact", self.steps_per_contact, lo=1, lo_open=False, integer=True)
         object.__setattr__(self, "seed", int(self.seed))

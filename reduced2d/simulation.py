@@ -19,6 +19,7 @@ from .state import State
 
 #: Rod count below which a run uses one thread.
 SERIAL_BELOW = 1000
+MAX_CHUNK = 20000          # steps between two calls of run_to's progress (and interrupt checks)
 
 
 class SimulationError(RuntimeError):
@@ -108,7 +109,8 @@ class Simulation:
         """Run until ``state.step == end_step``, calling ``reporter(sim)`` on its steps.
 
         ``reporters``: pairs ``(every_n_steps, callable)``; ``progress(steps_done)`` is
-        called after each chunk.
+        called after each chunk of at most MAX_CHUNK steps (so an interrupt is seen
+        within a chunk's time whatever the intervals).
         """
         s = self.state
         while True:
@@ -120,7 +122,7 @@ class Simulation:
             if s.step >= end_step:
                 return
             events = [self.noise_steps] + [every for every, _ in reporters]
-            nxt = min(end_step, min((s.step // e + 1) * e for e in events))
+            nxt = min(end_step, min((s.step // e + 1) * e for e in events), s.step + MAX_CHUNK)
             start = s.step
             self.advance(nxt - start)
             if progress is not None:

@@ -1,0 +1,94 @@
+"""Single 2D rods against the wall (``rods-collective wall``): the 2D side of the wall
+experiment of ``rods-bounce wall``, measured by the same :mod:`rods_common.wall`.
+
+The wall is the model's own circular wall with a radius (WALL_RADIUS) so large that over a
+stay it is flat to a small fraction of d; the rods of one angle are spread around it so far
+apart that they never meet. Each starts at rest with its centre ``distance_l`` rod lengths
+from the wall, heading at the angle of incidence to the wall's normal.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from rods_common import wall as stay
+
+from .params import ModelParams, ParameterError, RunParams
+from .simulation import Simulation
+from .state import State
+
+#: radius of the container of the wall runs (d): over 100 d along it the wall bends by 5 d
+#: and its normal turns by 0.1 rad
+WALL_RADIUS = 1000.0
+#: default start distance of the centres from the wall, in rod lengths
+START_DISTANCE_L = 1.5
+
+
+def start_state(n: int, radius: float, aspect_ratio: float, angle_deg: float, distance_l: float,
+                seed: int) -> State:
+    """Rods at rest, centres at ``distance_l`` rod lengths from the wall, at azimuths 2 pi k / n,
+    each heading ``angle_deg`` off the outward normal (alternately to either side)."""
+    phi = 2.0 * np.pi * np.arange(n) / n
+    r = radius - distance_l * aspect_ratio
+    side = np.where(np.arange(n) % 2 == 0, 1.0, -1.0)
+    theta = phi + side * math.radians(angle_deg)
+    return State(step=0, pos=np.column_stack([r * np.cos(phi), r * np.sin(phi)]),
+                 vel=np.zeros((n, 2)), theta=theta, omega=np.zeros(n), noise=np.zeros((n, 3)),
+                 noise_step=-1, rng=np.random.default_rng(seed))
+
+
+def geometry(pos, theta, radius, aspect_ratio) -> dict:
+    """Per sample (S, n) of tracks pos (S, n, 2), theta (S, n): the gap of the rod's nearest
+    point and the distance of its centre to the wall (d) and its heading to the wall's
+    outward normal (deg)."""
+    u = np.stack([np.cos(theta), np.sin(theta)], axis=-1)
+    half = 0.5 * (aspect_ratio - 1.0)
+    ends = np.maximum(np.linalg.norm(pos + half * u, axis=-1), np.linalg.norm(pos - half * u, axis=-1))
+    rho = np.linalg.norm(pos, axis=-1)
+    normal = pos / np.maximum(rho, 1e-12)[..., None]
+    cos = np.clip(np.einsum("...i,...i->...", u, normal), -1.0, 1.0)
+    return {"gap_d": radius - ends - 0.5, "centre_distance_d": radius - rho,
+            "heading_deg": np.degrees(np.arccos(cos))}
+
+
+def wall_run(model: ModelParams, angle_deg: float, n_rods: int, t_end: float, t0_s: float,
+             sample_interval: float = 0.3, distance_l: float = START_DISTANCE_L, seed: int = 0,
+             dt: float | None = None) -> list[dict]:
+    """:func:`rods_common.wall.encounter` of each of ``n_rods`` rods with the wall at one angle
+    of incidence; ``model`` gives the drive and the aspect ratio (its n_rods and radius are
+    replaced), times in t0 (``t0_s`` seconds each)."""
+    if not 0.0 <= angle_deg < 90.0:
+        raise ParameterError(f"angles must lie in [0, 90) degrees (got {angle_deg:g})")
+    if not 1 <= n_rods <= 31:
+        raise ParameterError(f"--seeds must be in [1, 31] (got {n_rods}): the rods share one wall")
+    if not 1.0 < distance_l <= 10.0:
+        raise ParameterError(f"--distance-l must be in (1, 10] rod lengths (got {distance_l:g})")
+    model = dataclasses.replace(model, n_rods=int(n_rods), radius=WALL_RADIUS)
+    run = RunParams(t_end=t_end, seed=seed, **({} if dt is None else {"dt": dt}))
+    state = start_state(int(n_rods), WALL_RADIUS, model.aspect_ratio, angle_deg, distance_l, seed)
+    sim = Simulation(model, run, state)
+    every = run.steps("sample_interval", sample_interval)
+    pos, theta = [], []
+
+    def record(s):
+        pos.append(s.state.pos.copy())
+        theta.append(s.state.theta.copy())
+
+    sim.run_to(run.steps("t_end", t_end), [(every, record)])
+    g = geometry(np.array(pos), np.array(theta), WALL_RADIUS, model.aspect_ratio)
+    t_s = np.arange(len(pos)) * every * run.dt * t0_s
+    return [stay.encounter(t_s, g["gap_d"][:, i], g["centre_distance_d"][:, i], g["heading_deg"][:, i],
+                           model.aspect_ratio) for i in range(int(n_rods))]
+
+
+def wall_summary(model: ModelParams, gamma, angles_deg, n_rods: int, t_end: float, t0_s: float,
+                 **kw) -> list[dict]:
+    """One row per angle, with the keys of ``rods-bounce wall-summary``."""
+    rows = []
+    for a in angles_deg:
+        encounters = wall_run(model, a, n_rods, t_end, t0_s, **kw)
+        rows.append({"gamma": gamma, "aspect_ratio": model.aspect_ratio, "angle_deg": float(a),
+                     "duration_s": t_end * t0_s, **stay.summary(encounters)})
+    return rows
