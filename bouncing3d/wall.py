@@ -1,8 +1,8 @@
 """The 3D rod against a flat wall fixed to the plate: release rods that drift into it at given
 angles of incidence, and measure how long they stay (``rods-bounce wall``, ``wall-summary``).
 
-Each angle is one world of rods (one per seed, 1 m apart along the wall, never touching each
-other) released lying at rest, heading pi/2 - angle, their centres ``distance`` from the wall
+Each (angle, seed) is one world (worlds of several rods, 1 m apart along the wall, without
+frame turns) of a rod released lying at rest, heading pi/2 - angle, their centres ``distance`` from the wall
 face y = distance. The file is a bouncing3d file of kind "wall" (see :mod:`bouncing3d.io`); the
 measure of a stay is :mod:`rods_common.wall`, the same as the 2D model's.
 """
@@ -32,7 +32,10 @@ def run_name(angle_deg: float, seed: int) -> str:
 
 def worlds(base: RunConfig, angles_deg, seeds, rods_per_world: int = 8) -> list[RunConfig]:
     """One RunConfig per (angle, group of seeds); ``base`` carries Gamma, duration, rod and
-    wall_distance_m (default START_DISTANCE_L rod lengths)."""
+    wall_distance_m (default START_DISTANCE_L rod lengths).  With frame turns a world holds
+    one rod (the wall turns with it)."""
+    if base.frame_turns:
+        rods_per_world = 1
     if base.wall_distance_m is None:
         base = replace(base, wall_distance_m=START_DISTANCE_L * base.rod.length_m)
     for a in angles_deg:

@@ -1,0 +1,123 @@
+"""The wall experiment: the stay measure on known tracks, the 2D geometry, the 2D wall rule
+(elastic, frictionless: a rod sliding along it keeps its speed), and both commands."""
+import json
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from rods_common import wall as stay
+from reduced2d import wall as wall2d
+from reduced2d.params import ModelParams
+
+
+def test_encounter_of_a_known_track():
+    """Approach from 3 d, touch at t = 1 s, stay, leave past 2 d at t = 3 s heading 150 deg."""
+    t = np.arange(0.0, 5.0, 0.01)
+    centre = np.where(t < 1.0, 3.0 - 2.0 * t, np.where(t < 2.5, 1.0, 1.0 + 2.0 * (t - 2.5)))
+    gap = centre - 1.0
+    heading = np.where(t < 2.5, 10.0, 150.0)
+    e = stay.encounter(t, gap, centre, heading, 2.0, tilt_rad=np.where(t < 2.0, 0.0, 0.3))
+    assert e["touched"] and e["escaped"]
+    assert e["first_contact_s"] == pytest.approx(1.0, abs=0.03)     # within TOUCH_GAP_D
+    assert e["residence_s"] == pytest.approx(2.0, abs=0.04)       # leaves 2 d at t = 3 s
+    assert e["leaving_heading_deg"] == 150.0 and e["incidence_deg"] == 10.0
+    assert e["tilt_fraction"] == pytest.approx(1.0 / 2.0, abs=0.02)
+    assert e["climb_fraction"] is None
+    assert e["touching_fraction"] == pytest.approx(1.5 / 2.0, abs=0.02)
+
+
+def test_a_rod_that_stays_is_censored_and_one_that_never_comes_did_not_touch():
+    t = np.arange(0.0, 2.0, 0.01)
+    e = stay.encounter(t, np.zeros_like(t), np.ones_like(t), np.zeros_like(t), 2.0)
+    assert e["touched"] and not e["escaped"] and e["residence_s"] == pytest.approx(t[-1])
+    assert e["leaving_heading_deg"] is None
+    assert stay.encounter(t, np.ones_like(t), 3 * np.ones_like(t), np.zeros_like(t), 2.0) == {"touched": False}
+
+
+def test_summary_counts_and_errors():
+    es = [{"touched": True, "escaped": True, "residence_s": r, "leaving_heading_deg": h,
+           "incidence_deg": 0.0, "touching_fraction": 0.5, "tilt_fraction": None, "climb_fraction": None}
+          for r, h in ((1.0, 100.0), (3.0, 130.0))] + [{"touched": False}]
+    s = stay.summary(es)
+    assert s["n_rods"] == 3 and s["n_touched"] == 2 and s["escape_fraction"] == 1.0
+    assert s["residence_time_s"] == 2.0 and s["residence_time_sem_s"] == pytest.approx(1.0)
+    assert s["leaving_heading_counts"][5] == 1 and s["leaving_heading_counts"][6] == 1
+    assert s["tilt_fraction"] is None
+
+
+def test_2d_geometry_of_a_rod_at_the_wall():
+    """A rod of A_r = 2 lying radially with its end touching the wall of R = 100."""
+    pos = np.array([[[100.0 - 0.5 - 0.5, 0.0]]])        # half the core, then the cap
+    g = wall2d.geometry(pos, np.array([[0.0]]), 100.0, 2.0)
+    assert g["gap_d"][0, 0] == pytest.approx(0.0, abs=1e-12)
+    assert g["centre_distance_d"][0, 0] == pytest.approx(1.0)
+    assert g["heading_deg"][0, 0] == pytest.approx(0.0)
+    g = wall2d.geometry(pos, np.array([[np.pi / 2]]), 100.0, 2.0)
+    assert g["heading_deg"][0, 0] == pytest.approx(90.0)
+
+
+def test_start_state_is_at_the_distance_and_angle_asked():
+    s = wall2d.start_state(4, 1000.0, 2.0, 30.0, 1.5, seed=0)
+    g = wall2d.geometry(s.pos[None], s.theta[None], 1000.0, 2.0)
+    assert np.allclose(g["centre_distance_d"], 3.0)
+    assert np.allclose(g["heading_deg"], 30.0)
+
+
+def test_the_2d_wall_is_elastic_and_frictionless():
+    """Without drive and substrate friction, a rod pushed against the wall at 60 degrees by
+    its initial velocity keeps its speed along the wall and its kinetic energy (translation
+    and rotation) through the contact: the wall rule that the 3D comparison checks
+    (docs/contacts.md). A frictional or inelastic wall would fail it."""
+    from reduced2d.params import RunParams
+    from reduced2d.simulation import Simulation
+    model = ModelParams(n_rods=1, radius=1000.0, aspect_ratio=2.0, drive_mean=0.0,
+                        drive_variance=0.0, friction=0.0, perpendicular_variance=0.0)
+    s = wall2d.start_state(1, 1000.0, 2.0, 60.0, 0.76, seed=0)
+    normal = s.pos[0] / np.linalg.norm(s.pos[0])
+    along = np.array([-normal[1], normal[0]])
+    s.vel[0] = 0.1 * normal + 0.2 * along
+    sim = Simulation(model, RunParams(t_end=20.0), s)
+    sim.run_to(RunParams(t_end=20.0).steps("t_end", 20.0))
+    v, omega = sim.state.vel[0], sim.state.omega[0]
+    assert v @ normal < -0.01, "it bounced off the wall"
+    assert v @ along == pytest.approx(0.2, rel=2e-3)
+    energy = v @ v + model.inertia * omega ** 2
+    assert energy == pytest.approx(0.1 ** 2 + 0.2 ** 2, rel=2e-3)
+
+
+def test_rods_collective_wall_json_has_the_keys_of_rods_bounce_wall_summary():
+    done = subprocess.run([sys.executable, "-m", "reduced2d", "wall", "--gamma", "2", "--angles", "0",
+                           "--seeds", "2", "--t-end", "60", "--json"], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    row = json.loads(done.stdout)[0]
+    keys = {"gamma", "aspect_ratio", "angle_deg", "duration_s", "residence_time_s",
+            "residence_time_sem_s", "escape_fraction", "leaving_heading_mean_deg",
+            "leaving_heading_counts", "tilt_fraction", "climb_fraction", "n_touched"}
+    assert keys <= set(row)
+    assert row["n_touched"] == 2 and row["tilt_fraction"] is None
+
+
+def test_rods_bounce_wall_writes_stays_with_the_same_keys(tmp_path):
+    out = tmp_path / "w.h5"
+    done = subprocess.run([sys.executable, "-m", "bouncing3d", "wall", "--gamma", "2", "--angles", "0",
+                           "--seeds", "1", "--duration", "2", "--workers", "1", "--out", str(out),
+                           "--json"], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    row = json.loads(done.stdout)[0]
+    two_d = subprocess.run([sys.executable, "-m", "reduced2d", "wall", "--gamma", "2", "--angles", "0",
+                            "--seeds", "1", "--t-end", "30", "--json"], capture_output=True, text=True)
+    assert set(row) == set(json.loads(two_d.stdout)[0])
+    assert row["n_touched"] == 1 and row["tilt_fraction"] is not None
+    from bouncing3d import io
+    _, runs = io.read(str(out))
+    run = runs[2.0][0]
+    assert len(run["wall_contact_t_s"]) >= 1 and run["angle_deg"] == 0.0
+    again = subprocess.run([sys.executable, "-m", "bouncing3d", "wall-summary", str(out), "--json"],
+                           capture_output=True, text=True)
+    assert json.loads(again.stdout) == [row]
+    bad = subprocess.run([sys.executable, "-m", "bouncing3d", "wall", "--gamma", "2", "--angles", "0,95",
+                          "--out", str(tmp_path / "x.h5")], capture_output=True, text=True)
+    assert bad.returncode == 2 and "angles" in bad.stderr
