@@ -15,6 +15,8 @@ import sys
 import tomllib
 from dataclasses import fields
 
+from rods_common.files import atomic_path, refuse_existing
+
 from .engine import EngineSettings
 from .rod import Rod
 from .run import RunConfig, simulate, drop_test
@@ -102,13 +104,11 @@ def cmd_run(a):
     from . import io
     from .stats import summarize
     cfg = _base_config(a, a.gamma, a.duration, [a.seed])
-    if os.path.exists(a.out) and not a.overwrite:
-        raise FileExistsError(f"output {a.out} exists; pass --overwrite to replace it")
-    tmp = a.out + ".part"
-    io.create(tmp, "run", {"kind": "run", "base": cfg.to_dict()}, overwrite=True)
-    for r in simulate(cfg, progress=_bar(cfg.duration_s, a)):
-        io.append_run(tmp, cfg.gamma, r)
-    os.replace(tmp, a.out)
+    refuse_existing(a.out, a.overwrite)
+    with atomic_path(a.out) as tmp:
+        io.create(tmp, "run", {"kind": "run", "base": cfg.to_dict()}, overwrite=True)
+        for r in simulate(cfg, progress=_bar(cfg.duration_s, a)):
+            io.append_run(tmp, cfg.gamma, r)
     _, runs = io.read(a.out)
     _print(_json_clean(summarize(runs, cfg.frequency_hz)), a.json)
 

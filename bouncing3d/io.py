@@ -22,10 +22,11 @@ from __future__ import annotations
 import json
 import os
 import time
-from importlib.metadata import version, PackageNotFoundError
 
 import h5py
 import numpy as np
+
+from rods_common.versions import versions as common_versions
 
 SCHEMA, SCHEMA_VERSION = "polarrods.bouncing3d", 1
 DATASETS = ("t_s", "com_m", "quat", "impact_t_s", "impact_phase_rad", "impact_end",
@@ -34,13 +35,8 @@ WALL_DATASETS = ("wall_contact_t_s", "wall_release_t_s")      # written when pre
 
 
 def versions() -> dict:
-    out = {}
-    for pkg in ("polarrods", "pybullet", "numpy", "scipy", "h5py"):
-        try:
-            out[pkg] = version(pkg)
-        except PackageNotFoundError:
-            out[pkg] = "unknown"
-    return out
+    """Versions of the package and the libraries behind a file's numbers."""
+    return common_versions("pybullet", "numpy", "scipy", "h5py")
 
 
 def run_name(gamma: float, seed: int) -> str:

@@ -6,10 +6,11 @@ Each variant is a full sweep file ``<outdir>/e<e>_s<slope>.h5`` (resumable, as
 """
 from __future__ import annotations
 
-import json
 import math
 import os
 from dataclasses import replace
+
+from rods_common.files import write_json
 
 from . import io
 from .run import RunConfig
@@ -40,10 +41,7 @@ def run_scan(outdir: str, base: RunConfig, restitutions, roughnesses, gammas, se
             for row in summarize(runs, base.frequency_hz):
                 rows.append({"restitution": float(e), "roughness_slope_rad": float(a),
                              "restitution_law": base.rod.restitution_law, **row})
-    tmp = os.path.join(outdir, "scan.json.part")
-    with open(tmp, "w") as f:
-        json.dump(rows, f, indent=1, default=float)
-    os.replace(tmp, os.path.join(outdir, "scan.json"))
+    write_json(os.path.join(outdir, "scan.json"), rows, indent=1, default=float)
     return rows
 
 

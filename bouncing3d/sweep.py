@@ -8,15 +8,14 @@ HDF5 file as each world finishes, so an interrupted sweep keeps them.
 """
 from __future__ import annotations
 
-import contextlib
-import multiprocessing as mp
 import os
 import sys
-from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from concurrent.futures import Executor, as_completed
 from dataclasses import replace
 
 from tqdm import tqdm
 
+from rods_common.executors import executor as common_executor, local_processes
 from rods_common.ranges import parse_values
 
 from . import io
@@ -43,29 +42,13 @@ def _work(config: RunConfig):
 
 
 def default_executor(workers: int | None = None) -> Executor:
-    workers = workers or os.cpu_count() or 1
-    kw = {"max_tasks_per_child": 1} if sys.version_info >= (3, 11) else {}
-    return ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn"), **kw)
+    """Local processes, a fresh one for every world (pybullet's settings are process-wide)."""
+    return local_processes(workers, fresh=True)
 
 
-@contextlib.contextmanager
 def executor(workers: int | None = None, scheduler: str | None = None, own_default: bool = False):
-    """The executor of a command line: a dask.distributed client's for ``scheduler`` (the
-    client closed on exit), local processes for ``workers`` (shut down on exit), and
-    otherwise None (the sweep makes its own) or, with ``own_default``, local processes on
-    every core."""
-    if scheduler:
-        from dask.distributed import Client
-        with Client(scheduler) as client:
-            yield client.get_executor()
-    elif workers or own_default:
-        ex = default_executor(workers)
-        try:
-            yield ex
-        finally:
-            ex.shutdown(cancel_futures=True)
-    else:
-        yield None
+    """:func:`rods_common.executors.executor` with a fresh process for every world."""
+    return common_executor(workers, scheduler, own_default, fresh=True)
 
 
 def run_sweep(path: str, base: RunConfig, gammas, seeds, rods_per_world: int = 8,

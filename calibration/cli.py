@@ -75,6 +75,13 @@ def _parser():
     clo.add_argument("--rods", type=int, default=200, help="free 2D rods per row (default 200)")
     clo.add_argument("--duration", type=float, default=1000.0, help="2D time per rod [t0]")
     clo.add_argument("--json", action="store_true", help="print as JSON on stdout")
+    wc = sub.add_parser("wall-compare", help="a rods-bounce wall file against the calibrated 2D rods "
+                                             "at the same wall (docs/contacts.md)")
+    wc.add_argument("file", help="a rods-bounce wall file")
+    wc.add_argument("--calibration", default=None, help="calibration file (default: the shipped one)")
+    wc.add_argument("--noise", choices=("all", "axial"), default="all", help="2D noise channels")
+    wc.add_argument("--seed", type=int, default=0, help="seed of the 2D runs")
+    wc.add_argument("--json", action="store_true", help="print as JSON on stdout")
     plot = sub.add_parser("plot", help="figures of a calibration (default: the shipped one)")
     plot.add_argument("file", nargs="?", default=None)
     plot.add_argument("--outdir", default=".", help="directory of the PNG files (default .)")
@@ -246,6 +253,28 @@ def cmd_closure(a):
                   f"{c['relative']:9.3f}{'' if c['holds'] else '  > ' + str(MAX_RELATIVE_W1)}")
 
 
+def cmd_wall_compare(a):
+    from .contacts import compare
+    if not os.path.exists(a.file):
+        raise FileNotFoundError(f"no such file: {a.file}")
+    rows = compare(a.file, a.calibration, a.noise, a.seed)
+    if a.json:
+        print(json.dumps(rows, indent=1))
+        return
+    for r in rows:
+        res = r["residence_time_s"]
+        esc = r["escape_fraction"]
+        print(f"Gamma={r['gamma']:g} A_r={r['aspect_ratio']:g} angle={r['angle_deg']:g}: residence "
+              f"3D {_pm(res['3d'], res['3d_err'])} s, 2D {_pm(res['2d'], res['2d_err'])} s; escaped "
+              f"3D {_pm(esc['3d'], esc['3d_err'])}, 2D {_pm(esc['2d'], esc['2d_err'])}")
+
+
+def _pm(value, err):
+    if value is None:
+        return "n/a"
+    return f"{value:.3g}" + (f" +- {err:.2g}" if err is not None else "")
+
+
 def cmd_plot(a):
     from reduced2d import drive_table
     from . import plots
@@ -258,7 +287,8 @@ def main(argv=None) -> int:
     a = _parser().parse_args(argv)
     a.argv = argv
     try:
-        {"run": cmd_run, "show": cmd_show, "plot": cmd_plot, "closure": cmd_closure}[a.command](a)
+        {"run": cmd_run, "show": cmd_show, "plot": cmd_plot, "closure": cmd_closure,
+         "wall-compare": cmd_wall_compare}[a.command](a)
     except (ValueError, FileExistsError, FileNotFoundError, OSError) as e:
         print(f"rods-calibrate {a.command}: {e}", file=sys.stderr)
         return 2

@@ -3,9 +3,9 @@ from __future__ import annotations
 
 import math
 import time
-from importlib.metadata import PackageNotFoundError, version
-
 import numpy as np
+
+from rods_common.versions import versions as common_versions
 
 from reduced2d import drive_table
 
@@ -97,13 +97,7 @@ def _round(obj, digits=6):
 
 
 def _versions():
-    out = {}
-    for pkg in ("polarrods", "numpy", "scipy"):
-        try:
-            out[pkg] = version(pkg)
-        except PackageNotFoundError:
-            out[pkg] = "unknown"
-    return out
+    return common_versions("numpy", "scipy")
 
 
 def _check_taus(taus_s, tracks, units):

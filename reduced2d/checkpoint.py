@@ -6,10 +6,11 @@ the previous checkpoint or the new one, never a torn file.
 from __future__ import annotations
 
 import json
-import os
 
 import h5py
 import numpy as np
+
+from rods_common.files import atomic_path
 
 from .state import State
 from .trajectory import n_frames
@@ -23,8 +24,7 @@ def path_for(trajectory_path):
 
 
 def save(path, state: State, frames: int, config: dict):
-    tmp = str(path) + ".tmp"
-    with h5py.File(tmp, "w") as f:
+    with atomic_path(path, ".tmp", fsync=True) as tmp, h5py.File(tmp, "w") as f:
         for name in ARRAYS:
             f.create_dataset(name, data=getattr(state, name))
         f.attrs["step"] = state.step
@@ -32,12 +32,6 @@ def save(path, state: State, frames: int, config: dict):
         f.attrs["rng"] = state.rng_state_json()
         f.attrs["frames"] = frames
         f.attrs["config"] = json.dumps(config, sort_keys=True)
-    fd = os.open(tmp, os.O_RDONLY)
-    try:
-        os.fsync(fd)
-    finally:
-        os.close(fd)
-    os.replace(tmp, path)
 
 
 def load(path):

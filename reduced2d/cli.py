@@ -134,22 +134,13 @@ def _analyze(path, from_time, tau):
 
 
 def _sweep(args):
-    from .sweep import default_executor, run_sweep
+    from rods_common.executors import executor
+    from .sweep import run_sweep
     if args.workers is not None and args.workers < 1:
         raise ParameterError(f"--workers must be >= 1 (got {args.workers})")
-    if args.scheduler:
-        from distributed import Client
-        client = Client(args.scheduler)
-        executor = client.get_executor()
-    else:
-        client, executor = None, default_executor(args.workers)
-    try:
-        rows = run_sweep(cfg.load_toml(args.config, extra_tables=("sweep",)), args.out, executor,
-                         progress=not args.no_progress)
-    finally:
-        executor.shutdown()
-        if client is not None:
-            client.close()
+    data = cfg.load_toml(args.config, extra_tables=("sweep",))
+    with executor(args.workers, args.scheduler) as ex:
+        rows = run_sweep(data, args.out, ex, progress=not args.no_progress)
     return {"points": rows}
 
 

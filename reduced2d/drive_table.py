@@ -23,10 +23,11 @@ from __future__ import annotations
 
 import json
 import math
-import os
 from pathlib import Path
 
 import numpy as np
+
+from rods_common.files import write_text
 
 SCHEMA, SCHEMA_VERSION = "polarrods.calibration", 2
 DEFAULT_PATH = Path(__file__).with_name("default_calibration.json")
@@ -124,11 +125,7 @@ def write(path, data: dict, overwrite: bool = False) -> None:
     if path.exists() and not overwrite:
         raise FileExistsError(f"output {path} exists; pass --overwrite to replace it")
     validate(data, str(path))
-    tmp = path.with_name(path.name + ".part")
-    with open(tmp, "w") as f:
-        json.dump(data, f, separators=(",", ":"), allow_nan=False)
-        f.write("\n")
-    os.replace(tmp, path)
+    write_text(path, json.dumps(data, separators=(",", ":"), allow_nan=False) + "\n")
 
 
 class DriveTable:

@@ -16,6 +16,8 @@ import os
 
 import numpy as np
 
+from rods_common.files import atomic_path
+
 from . import trajectory
 from .params import ParameterError
 
@@ -51,8 +53,7 @@ def write_gsd(path, out, every: int = 1, overwrite: bool = False) -> int:
         raise ParameterError(f"--every must be >= 1 (got {every})")
     if os.path.exists(out) and not overwrite:
         raise FileExistsError(f"{out} exists; pass --overwrite to replace it")
-    tmp = f"{out}.part"
-    with trajectory.open_ours(path) as f:
+    with trajectory.open_ours(path) as f, atomic_path(out) as tmp:
         model = json.loads(f["parameters"].attrs["config"])["model"]
         rods = f["particles/rods"]
         frames = range(0, trajectory.n_frames(f), every)
@@ -80,5 +81,4 @@ def write_gsd(path, out, every: int = 1, overwrite: bool = False) -> int:
                 frame.log["particles/angular_velocity"] = np.asarray(
                     rods["angular_velocity/value"][k], dtype=np.float32)
                 g.append(frame)
-    os.replace(tmp, out)
     return len(frames)

@@ -21,7 +21,6 @@ from matplotlib.ticker import FuncFormatter
 from . import trajectory
 from .analysis import (REFERENCE_SLOPES, BoxVelocityField, NumberFluctuations, RadialDensity,
                        VelocityCorrelation, VelocityOrientationAngle, displacement_velocities, rod_area)
-from .params import ParameterError
 from .window import analysis_window
 
 #: Points on each semicircular end cap of a drawn capsule (odd, so the tip is one of them).

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 from . import contact
 from .analysis.density import rod_area  # noqa: F401  (re-exported: projected rod area, d^2)

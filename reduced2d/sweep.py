@@ -13,12 +13,14 @@ from __future__ import annotations
 import itertools
 import json
 import os
-from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
-from multiprocessing import get_context
+from concurrent.futures import Executor, as_completed
 
 import h5py
 import numpy as np
 from tqdm import tqdm
+
+from rods_common.executors import local_processes
+from rods_common.files import atomic_path, write_json
 
 from . import config, runner, trajectory
 from .params import ModelParams, ParameterError
@@ -85,10 +87,7 @@ def run_point(base, overrides, outdir, k, threads=1):
     row = {"point": k, **{key.split("__", 1)[1]: value for key, value in overrides.items()},
            "n_rods": model.n_rods, "area_fraction": model.area_fraction,
            "file": os.path.basename(traj), **analyse_point(traj)}
-    tmp = row_path + ".tmp"
-    with open(tmp, "w") as fh:
-        json.dump(row, fh)
-    os.replace(tmp, row_path)
+    write_json(row_path, row)
     return row
 
 
@@ -98,8 +97,7 @@ def write_index(outdir, rows):
     rows = sorted(rows, key=lambda r: r["point"])
     columns = list(rows[0]) if rows else ["point"]
     path = os.path.join(outdir, "index.h5")
-    tmp = path + ".tmp"
-    with h5py.File(tmp, "w") as f:
+    with atomic_path(path) as tmp, h5py.File(tmp, "w") as f:
         g = f.create_group("index")
         for col in columns:
             vals = [r.get(col) for r in rows]
@@ -108,7 +106,6 @@ def write_index(outdir, rows):
             else:
                 g[col] = np.array([np.nan if v is None else v for v in vals], dtype=float)
         g.attrs["columns"] = json.dumps(columns)
-    os.replace(tmp, path)
     return path
 
 
@@ -122,7 +119,7 @@ def load_index(outdir):
 
 def default_executor(workers=None) -> Executor:
     """Local processes (spawned, so each has its own numba threads)."""
-    return ProcessPoolExecutor(max_workers=workers or os.cpu_count() or 1, mp_context=get_context("spawn"))
+    return local_processes(workers)
 
 
 def run_sweep(data: dict, outdir, executor: Executor | None = None, threads_per_point=1, progress=True):

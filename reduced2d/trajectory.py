@@ -11,10 +11,11 @@ from __future__ import annotations
 
 import json
 import os
-import platform
 
 import h5py
 import numpy as np
+
+from rods_common.versions import versions as common_versions
 
 CREATOR = "polarrods"
 SCHEMA_VERSION = 1
@@ -27,14 +28,7 @@ class NotOurFileError(ValueError):
 
 def versions():
     """Versions of the package and of the libraries that shape its numbers."""
-    import numba
-    from importlib.metadata import PackageNotFoundError, version
-    try:
-        own = version("polarrods")
-    except PackageNotFoundError:
-        own = "unknown"
-    return {"polarrods": own, "numpy": np.__version__, "numba": numba.__version__,
-            "h5py": h5py.__version__, "python": platform.python_version()}
+    return common_versions("numpy", "numba", "h5py", python=True)
 
 
 def create(path, n_rods, config: dict, dt: float):

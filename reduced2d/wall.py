@@ -66,7 +66,9 @@ def wall_run(model: ModelParams, angle_deg: float, n_rods: int, t_end: float, t0
     if not 1.0 < distance_l <= 10.0:
         raise ParameterError(f"--distance-l must be in (1, 10] rod lengths (got {distance_l:g})")
     model = dataclasses.replace(model, n_rods=int(n_rods), radius=WALL_RADIUS)
-    run = RunParams(t_end=t_end, seed=seed, **({} if dt is None else {"dt": dt}))
+    step = RunParams().dt if dt is None else dt
+    t_end = max(1, round(t_end / step)) * step              # a whole number of steps
+    run = RunParams(t_end=t_end, seed=seed, dt=step)
     state = start_state(int(n_rods), WALL_RADIUS, model.aspect_ratio, angle_deg, distance_l, seed)
     sim = Simulation(model, run, state)
     every = run.steps("sample_interval", sample_interval)

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import sys
@@ -28,22 +29,18 @@ def _parser():
     return p
 
 
+@contextlib.contextmanager
 def _executors(args):
-    """(3D executor, 2D executor, closer): dask's client executor if --scheduler, else local
-    processes (the 3D ones fresh for every world, as pybullet settings are process-wide)."""
+    """(3D executor, 2D executor): dask's client executor for both if --scheduler, else local
+    processes (the 3D ones fresh for every world, as pybullet settings are process-wide);
+    all closed on exit."""
+    from rods_common.executors import executor
     if args.scheduler:
-        from distributed import Client
-        client = Client(args.scheduler)
-        ex = client.get_executor()
-        return ex, ex, client.close
-    from bouncing3d.sweep import default_executor as executor_3d
-    from reduced2d.sweep import default_executor as executor_2d
-    ex3, ex2 = executor_3d(args.workers), executor_2d(args.workers)
-
-    def close():
-        ex3.shutdown()
-        ex2.shutdown()
-    return ex3, ex2, close
+        with executor(scheduler=args.scheduler) as ex:
+            yield ex, ex
+        return
+    with executor(args.workers, fresh=True) as ex3, executor(args.workers) as ex2:
+        yield ex3, ex2
 
 
 def run(args) -> list:
@@ -59,11 +56,8 @@ def run(args) -> list:
     if not os.path.isdir(parent):
         raise ParameterError(f"--out: folder {parent} does not exist")
     pipeline.prepare(args.out, plan, args.overwrite)
-    ex3, ex2, close = _executors(args)
-    try:
+    with _executors(args) as (ex3, ex2):
         return pipeline.reproduce(args.out, plan, ex3, ex2, progress=not args.no_progress)
-    finally:
-        close()
 
 
 def main(argv=None) -> int:

@@ -18,6 +18,7 @@ from concurrent.futures import Executor, as_completed
 
 from tqdm import tqdm
 
+from rods_common import files
 from reduced2d import config as run_config
 from reduced2d import drive_table, runner
 from reduced2d.params import ParameterError
@@ -28,10 +29,7 @@ from .measure import measure_file
 
 def write_json(path, data):
     """Write ``data`` as JSON atomically (temporary file, then rename)."""
-    tmp = f"{path}.tmp"
-    with open(tmp, "w") as fh:
-        json.dump(data, fh, indent=1, allow_nan=False)
-    os.replace(tmp, path)
+    files.write_json(path, data, indent=1, allow_nan=False)
 
 
 def read_json(path):

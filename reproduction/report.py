@@ -3,6 +3,8 @@ from __future__ import annotations
 
 import os
 
+from rods_common.files import write_text
+
 from . import figures
 from .claims import SERIES, area_fraction
 from .pipeline import write_json
@@ -161,8 +163,5 @@ def write(outdir, plan, rows, single_rod_figures, calibrations, results, claims,
         "## Every run", "", *_runs_table(results, plan), "",
     ]
     path = os.path.join(outdir, "report.md")
-    tmp = path + ".tmp"
-    with open(tmp, "w") as fh:
-        fh.write("\n".join(text))
-    os.replace(tmp, path)
+    write_text(path, "\n".join(text))
     return path

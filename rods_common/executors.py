@@ -1,0 +1,37 @@
+"""Where independent jobs run: local processes or a dask.distributed cluster."""
+from __future__ import annotations
+
+import contextlib
+import multiprocessing as mp
+import os
+from concurrent.futures import Executor, ProcessPoolExecutor
+
+
+def local_processes(workers: int | None = None, fresh: bool = False) -> Executor:
+    """Spawned local processes, ``workers`` of them (default: every core); with ``fresh``
+    a new process for every job (for process-wide library state such as pybullet's)."""
+    kw = {"max_tasks_per_child": 1} if fresh else {}
+    return ProcessPoolExecutor(max_workers=workers or os.cpu_count() or 1,
+                               mp_context=mp.get_context("spawn"), **kw)
+
+
+@contextlib.contextmanager
+def executor(workers: int | None = None, scheduler: str | None = None, own_default: bool = True,
+             fresh: bool = False):
+    """The executor of a command: a dask.distributed client's for ``scheduler`` (the client
+    closed on exit), else local processes (:func:`local_processes`, shut down on exit) when
+    ``workers`` is given or ``own_default``, else None (the caller makes its own)."""
+    if workers is not None and workers < 1:
+        raise ValueError(f"--workers must be >= 1 (got {workers})")
+    if scheduler:
+        from dask.distributed import Client
+        with Client(scheduler) as client:
+            yield client.get_executor()
+    elif workers or own_default:
+        ex = local_processes(workers, fresh)
+        try:
+            yield ex
+        finally:
+            ex.shutdown(cancel_futures=True)
+    else:
+        yield None
