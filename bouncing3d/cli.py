@@ -15,7 +15,7 @@ import sys
 import tomllib
 from dataclasses import fields
 
-from rods_common.files import atomic_path, refuse_existing
+from rods_common.files import atomic_path, check_output, refuse_existing
 
 from .engine import EngineSettings
 from .rod import Rod
@@ -42,11 +42,33 @@ def _add_model_options(p):
     p.add_argument("--json", action="store_true", help="print results as JSON on stdout")
 
 
+MIN_DURATION_S = 0.2     # the shortest run whose statistics can be computed (40 frames)
+MAX_SEEDS = 10000
+
+
+def _check_counts(a) -> None:
+    """Errors naming the flag for run lengths and seed counts the statistics cannot use."""
+    duration = getattr(a, "duration", None)
+    if duration is not None and not (isinstance(duration, float) and math.isfinite(duration)
+                                     and MIN_DURATION_S <= duration <= 1e5):
+        raise ValueError(f"--duration must be in [{MIN_DURATION_S:g}, 1e5] s (got {duration})")
+    seeds = getattr(a, "seeds", None)
+    if seeds is not None and not 1 <= seeds <= MAX_SEEDS:
+        raise ValueError(f"--seeds must be in [1, {MAX_SEEDS}] (got {seeds})")
+    for flag in ("out", "outdir"):
+        path = getattr(a, flag, None)
+        if path is not None and a.cmd in ("run", "sweep", "wall", "scan", "plot"):
+            check_output(path, f"--{flag}", folder=(flag == "outdir"))
+
+
 def _base_config(a, gamma: float, duration_s: float, seeds) -> RunConfig:
     toml = {}
     if getattr(a, "config", None):
-        with open(a.config, "rb") as f:
-            toml = tomllib.load(f)
+        try:
+            with open(a.config, "rb") as f:
+                toml = tomllib.load(f)
+        except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
+            raise ValueError(f"--config: {a.config} is not valid TOML ({err})") from None
     known = {"rod": {f.name for f in fields(Rod)}, "engine": {f.name for f in fields(EngineSettings)},
              "run": {"frame_rate_hz", "frequency_hz", "tilt_rad", "spacing_m"}}
     for table, keys in toml.items():
@@ -161,6 +183,8 @@ def cmd_scan(a):
 def cmd_summary(a):
     from . import io
     from .stats import summarize
+    if not (math.isfinite(a.min_flight_s) and 0.0 <= a.min_flight_s <= 1.0):
+        raise ValueError(f"--min-flight-s must be in [0, 1] s (got {a.min_flight_s})")
     config, runs = io.read(a.file)
     f = config["base"]["frequency_hz"]
     _print(_json_clean(summarize(runs, f, a.min_flight_s)), a.json)
@@ -170,6 +194,9 @@ def cmd_plot(a):
     from . import io
     from .plots import make_all
     config, runs = io.read(a.file)
+    if not any(abs(g - a.gamma) < 1e-9 for g in runs):
+        raise ValueError(f"--gamma {a.gamma:g} is not in {a.file} (it has "
+                         f"{', '.join(f'{g:g}' for g in sorted(runs))})")
     outdir = a.outdir or os.path.splitext(a.file)[0] + "_figures"
     paths = make_all(config, runs, outdir, gamma=a.gamma, overwrite=a.overwrite)
     _print({"figures": paths}, a.json) if a.json else print("\n".join(paths))
@@ -206,6 +233,8 @@ def cmd_convergence(a):
 
 
 def cmd_drop(a):
+    if not (math.isfinite(a.height_m) and 1e-5 <= a.height_m <= 0.1):
+        raise ValueError(f"--height-m must be in [1e-05, 0.1] m (got {a.height_m})")
     cfg = _base_config(a, 0.0, 1.0, [0])
     out = drop_test(cfg.rod, cfg.settings, height_m=a.height_m)
     _print(out, a.json)
@@ -307,6 +336,7 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv=None) -> int:
     a = build_parser().parse_args(argv)
     try:
+        _check_counts(a)
         a.func(a)
     except (ValueError, FileExistsError, FileNotFoundError, OSError, TypeError,
             RuntimeError) as e:

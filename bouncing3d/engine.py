@@ -90,8 +90,10 @@ class EngineSettings:
                              ("erp", 0.0, 1.0), ("split_impulse_penetration_threshold_m", -1e-2, 1e-2), ("plate_half_width_m", 0.1, 1e3),
                              ("plate_thickness_m", 1e-3, 1.0), ("rod_segments", 1, 16)):
             v = getattr(self, name)
-            if not (np.isfinite(v) and lo <= v <= hi):
-                raise ValueError(f"{name} must be in [{lo:g}, {hi:g}], got {v!r}")
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not (np.isfinite(v) and lo <= v <= hi) \
+                    or (name in ("solver_iterations", "rod_segments") and v != int(v)):
+                whole = "a whole number " if name in ("solver_iterations", "rod_segments") else ""
+                raise ValueError(f"{name} must be {whole}in [{lo:g}, {hi:g}], got {v!r}")
 
         if self.plate_shape not in ("box", "plane"):
             raise ValueError(f"plate_shape must be 'box' or 'plane', got {self.plate_shape!r}")

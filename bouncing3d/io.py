@@ -91,6 +91,36 @@ def append_run(path: str, gamma: float, result, name: str | None = None,
         f.flush()
 
 
+def _open_read(path: str):
+    """The file open for reading; FileNotFoundError or ValueError naming it otherwise."""
+    if not os.path.exists(path):
+        raise FileNotFoundError(f"no such file: {path}")
+    if os.path.isdir(path):
+        raise ValueError(f"{path} is a folder, not a bouncing3d file")
+    try:
+        return h5py.File(path, "r", locking=False)
+    except OSError:
+        raise ValueError(f"{path} is not an HDF5 file") from None
+
+
+def check_resume(path: str, config: dict, free=("seeds",)) -> None:
+    """ValueError unless the file at ``path`` holds runs of this configuration (same kind
+    and base settings but for the keys ``free`` of the base), so a resume never mixes runs
+    of different settings."""
+    with _open_read(path) as f:
+        if f.attrs.get("schema") != SCHEMA:
+            raise ValueError(f"{path} is not a bouncing3d file; it cannot be resumed")
+        stored = json.loads(f["config"].attrs["config"])
+    if stored.get("kind") != config.get("kind"):
+        raise ValueError(f"{path} is a {stored.get('kind')!r} file, not a {config.get('kind')!r} "
+                         f"one; choose another --out")
+    def base(c):
+        return {k: v for k, v in json.loads(json.dumps(c.get("base") or {})).items() if k not in free}
+    if base(stored) != base(config):
+        raise ValueError(f"{path} holds runs of other settings (rod, engine, Gamma or duration); "
+                         f"choose another --out, or --overwrite")
+
+
 def completed(path: str) -> set:
     """Names of the complete run groups in a file (empty set if no file)."""
     if not os.path.exists(path):
@@ -102,9 +132,7 @@ def completed(path: str) -> set:
 def read(path: str) -> tuple[dict, dict]:
     """(config dict, {gamma: [run dict, ...]}) of the complete runs in a file,
     seeds in increasing order."""
-    if not os.path.exists(path):
-        raise FileNotFoundError(f"no such file: {path}")
-    with h5py.File(path, "r") as f:
+    with _open_read(path) as f:
         if f.attrs.get("schema") != SCHEMA:
             raise ValueError(f"{path} is not a bouncing3d file (schema {f.attrs.get('schema')!r})")
         config = json.loads(f["config"].attrs["config"])

@@ -196,5 +196,6 @@ class Rod:
 
 
 def _check_range(name: str, value: float, lo: float, hi: float) -> None:
-    if not (np.isfinite(value) and lo <= value <= hi):
+    if isinstance(value, bool) or not isinstance(value, (int, float)) \
+            or not (np.isfinite(value) and lo <= value <= hi):
         raise ValueError(f"{name} must be in [{lo:g}, {hi:g}], got {value!r}")

@@ -136,7 +136,8 @@ class RunResult:
 
 
 def _check(name, v, lo, hi):
-    if v is None or not (np.isfinite(v) and lo <= v <= hi):
+    if v is None or isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)) \
+            or not (np.isfinite(v) and lo <= v <= hi):
         raise ValueError(f"{name} must be in [{lo:g}, {hi:g}], got {v!r}")
 
 

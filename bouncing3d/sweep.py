@@ -60,6 +60,7 @@ def run_sweep(path: str, base: RunConfig, gammas, seeds, rods_per_world: int = 8
     config = {"kind": "sweep", "base": base.to_dict(), "gammas": list(map(float, gammas)),
               "seeds": list(map(int, seeds)), "rods_per_world": rods_per_world}
     if resume and os.path.exists(path):
+        io.check_resume(path, config, free=("gamma", "seeds"))
         done = io.completed(path)
         worlds = [w for w in worlds
                   if not all(io.run_name(w.gamma, s) in done for s in w.seeds)]

@@ -9,6 +9,7 @@ measure of a stay is :mod:`rods_common.wall`, the same as the 2D model's.
 from __future__ import annotations
 
 import math
+import os
 import sys
 from concurrent.futures import Executor, as_completed
 from dataclasses import replace
@@ -62,7 +63,8 @@ def run_wall(path: str, base: RunConfig, angles_deg, seeds, executor: Executor, 
     todo = worlds(base, angles_deg, seeds, rods_per_world)
     config = {"kind": "wall", "base": replace(todo[0], heading_rad=None, seeds=(0,)).to_dict(),
               "angles_deg": [float(a) for a in angles_deg], "seeds": [int(s) for s in seeds]}
-    if resume and io.completed(path):
+    if resume and os.path.exists(path):
+        io.check_resume(path, config)
         done = io.completed(path)
         todo = [w for w in todo if not all(run_name(angle_of(w), s) in done for s in w.seeds)]
     else:

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import shlex
 import sys
@@ -154,12 +155,18 @@ def _sweep_provenance(path):
 def cmd_run(a):
     from reduced2d import drive_table
     from . import table
-    if a.seeds < 1:
-        raise ValueError(f"seeds must be >= 1 (got {a.seeds})")
-    if not (0 < a.duration <= 1e5):
-        raise ValueError(f"duration must be in (0, 1e5] s (got {a.duration})")
-    if a.bootstrap < 2:
-        raise ValueError(f"bootstrap must be >= 2 (got {a.bootstrap})")
+    if not 1 <= a.seeds <= 10000:
+        raise ValueError(f"--seeds must be in [1, 10000] (got {a.seeds})")
+    if not (0.2 <= a.duration <= 1e5):
+        raise ValueError(f"--duration must be in [0.2, 1e5] s (got {a.duration})")
+    if not 2 <= a.bootstrap <= 100000:
+        raise ValueError(f"--bootstrap must be in [2, 100000] (got {a.bootstrap})")
+    if a.seed < 0:
+        raise ValueError(f"--seed must be >= 0 (got {a.seed})")
+    if a.gammas is not None and not a.gammas.strip():
+        raise ValueError("--gammas must not be empty (leave it out for every Gamma)")
+    from rods_common.files import check_output
+    check_output(a.out, "--out")
     free = tuple(x.strip() for x in a.free.split(",") if x.strip())
     taus_s = tuple(_floats(a.taus, "taus"))
     if os.path.exists(a.out) and not a.overwrite:
@@ -228,8 +235,10 @@ def cmd_show(a):
 def cmd_closure(a):
     from reduced2d import drive_table
     from .closure import closure, MAX_RELATIVE_W1
-    if a.rods < 1 or not (a.duration > 0):
-        raise ValueError(f"rods must be >= 1 and duration > 0 (got {a.rods}, {a.duration})")
+    if not 1 <= a.rods <= 100000:
+        raise ValueError(f"--rods must be in [1, 100000] (got {a.rods})")
+    if not (math.isfinite(a.duration) and 1.0 <= a.duration <= 1e6):
+        raise ValueError(f"--duration must be in [1, 1e6] t0 (got {a.duration})")
     data = drive_table.read(a.file)
     rows = [r for r in data["gammas"]
             if (a.aspect_ratio is None or abs(r["aspect_ratio"] - a.aspect_ratio) < 1e-9)
@@ -257,6 +266,8 @@ def cmd_wall_compare(a):
     from .contacts import compare
     if not os.path.exists(a.file):
         raise FileNotFoundError(f"no such file: {a.file}")
+    if a.seed < 0:
+        raise ValueError(f"--seed must be >= 0 (got {a.seed})")
     rows = compare(a.file, a.calibration, a.noise, a.seed)
     if a.json:
         print(json.dumps(rows, indent=1))
@@ -290,7 +301,15 @@ def main(argv=None) -> int:
         {"run": cmd_run, "show": cmd_show, "plot": cmd_plot, "closure": cmd_closure,
          "wall-compare": cmd_wall_compare}[a.command](a)
     except (ValueError, FileExistsError, FileNotFoundError, OSError) as e:
-        print(f"rods-calibrate {a.command}: {e}", file=sys.stderr)
+        print(f"rods-calibrate {a.command}: error: {str(e).splitlines()[0] if str(e) else e!r}",
+              file=sys.stderr)
+        return 2
+    except (KeyError, TypeError, AttributeError) as e:
+        if a.command == "run":
+            raise
+        source = getattr(a, "calibration", None) or getattr(a, "file", None) or "the shipped calibration"
+        print(f"rods-calibrate {a.command}: error: {source}: a row lacks or garbles a field ({e})",
+              file=sys.stderr)
         return 2
     return 0
 

@@ -12,6 +12,7 @@ import numpy as np
 
 from rods_common.files import atomic_path
 
+from .params import ParameterError
 from .state import State
 from .trajectory import n_frames
 
@@ -35,7 +36,17 @@ def save(path, state: State, frames: int, config: dict):
 
 
 def load(path):
-    """Returns ``(state, frames, config)`` from a checkpoint file."""
+    """Returns ``(state, frames, config)`` from a checkpoint file (ParameterError if it is
+    not one)."""
+    try:
+        return _load(path)
+    except (OSError, KeyError, ValueError) as err:
+        first = str(err).splitlines()[0] if str(err) else type(err).__name__
+        raise ParameterError(f"checkpoint {path} is not readable ({first}); "
+                             f"start the run again with --overwrite") from None
+
+
+def _load(path):
     with h5py.File(path, "r") as f:
         arrays = {name: np.array(f[name]) for name in ARRAYS}
         state = State(step=int(f.attrs["step"]), noise_step=int(f.attrs["noise_step"]),

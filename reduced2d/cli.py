@@ -3,10 +3,11 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
 
 import numba
+
+from rods_common.files import check_output
 
 from . import config as cfg
 from . import drive_table, runner, trajectory
@@ -202,14 +203,20 @@ def _calibrated_drive(args, aspect_ratio: float):
                                        args.noise or "all", aspect_ratio)
 
 
-def _check_folder(path, flag):
-    """ParameterError naming ``flag`` unless the folder that would hold ``path`` exists
-    and is writable."""
-    folder = os.path.dirname(os.path.abspath(path))
-    if not os.path.isdir(folder):
-        raise ParameterError(f"{flag}: folder {folder} does not exist")
-    if not os.access(folder, os.W_OK):
-        raise ParameterError(f"{flag}: folder {folder} is not writable")
+def _check_folder(path, flag, folder=False):
+    """ParameterError naming ``flag`` unless ``path`` can be written (its folder exists and is
+    writable; ``path`` is not a folder, or with ``folder`` not a file)."""
+    try:
+        check_output(path, flag, folder)
+    except ValueError as err:
+        raise ParameterError(str(err)) from None
+
+
+def _os_message(err: OSError) -> str:
+    """One line for a file-system error (h5py's messages hold several)."""
+    where = getattr(err, "filename", None)
+    text = (err.strerror or str(err)).splitlines()[0]
+    return f"{where}: {text}" if where else text
 
 
 def _set_threads(n):
@@ -225,6 +232,8 @@ def main(argv=None):
     try:
         if args.command == "run":
             _set_threads(args.threads)
+            if args.n_rods is not None and args.area_fraction is not None:
+                raise ParameterError("--n and --area-fraction exclude each other")
             data = cfg.load_toml(args.config) if args.config else None
             overrides = {f"{t}__{k}": getattr(args, k) for t, k, _, _ in OVERRIDES.values()}
             aspect = cfg.build(data, **overrides)[0].aspect_ratio
@@ -250,12 +259,13 @@ def main(argv=None):
             _set_threads(args.threads)
             result = runner.resume(args.file, args.t_end, not args.no_progress)
         elif args.command == "sweep":
+            _check_folder(args.out, "--out", folder=True)
             result = _sweep(args)
         elif args.command == "analyze":
             result = _analyze(args.file, args.from_time, args.tau)
         elif args.command == "plot":
             from .figures import write_figures
-            _check_folder(args.outdir, "--outdir")          # made if its parent exists
+            _check_folder(args.outdir, "--outdir", folder=True)   # made if its parent exists
             result = {"figures": write_figures(args.file, args.outdir, args.from_time, args.tau,
                                                args.overwrite)}
         elif args.command == "movie":
@@ -269,6 +279,8 @@ def main(argv=None):
         elif args.command == "export":
             from .export import write_gsd
             _check_folder(args.out, "out")
+            if not args.out.endswith(".gsd"):
+                raise ParameterError(f"out must end in .gsd (got {args.out!r})")
             result = {"gsd": args.out, "frames": write_gsd(args.file, args.out, args.every,
                                                             args.overwrite)}
         else:
@@ -278,7 +290,10 @@ def main(argv=None):
         return 130
     except (ParameterError, FileExistsError, trajectory.NotOurFileError, SimulationError,
             drive_table.CalibrationError) as err:
-        print(f"{PROG}: error: {err}", file=sys.stderr)
+        print(f"{PROG} {args.command}: error: {err}", file=sys.stderr)
+        return 2
+    except OSError as err:                  # the file system refused: name the path
+        print(f"{PROG} {args.command}: error: {_os_message(err)}", file=sys.stderr)
         return 2
     _print(result, args.json)
     return 0

@@ -28,7 +28,9 @@ def load_toml(path, extra_tables=()):
             data = tomllib.load(fh)
     except FileNotFoundError:
         raise ParameterError(f"config file {path} does not exist") from None
-    except tomllib.TOMLDecodeError as err:
+    except IsADirectoryError:
+        raise ParameterError(f"config file {path} is a folder") from None
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
         raise ParameterError(f"config file {path} is not valid TOML: {err}") from None
     for table in data:
         if table not in TABLES and table not in extra_tables:

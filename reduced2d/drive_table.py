@@ -212,8 +212,8 @@ class DriveTable:
         Outside the calibrated Gamma or aspect-ratio range CalibrationError unless
         ``extrapolate`` (then linear from the two end rows, clipped at 0 for F and the
         variances and at 1e-3 of the smallest value for the frictions and the noise time)."""
-        if not _number(gamma):
-            raise CalibrationError(f"gamma must be a number (got {gamma!r})")
+        if not _number(gamma) or not 0.0 <= gamma <= 10.0:
+            raise CalibrationError(f"--gamma must be a number in [0, 10] (got {gamma!r})")
         if not _number(aspect_ratio):
             raise CalibrationError(f"aspect_ratio must be a number (got {aspect_ratio!r})")
         if noise not in NOISE_CHOICES:
@@ -225,8 +225,12 @@ class DriveTable:
                 raise CalibrationError(
                     f"aspect ratio {aspect_ratio:g} is outside the calibrated aspect ratios "
                     f"[{aspects[0]:g}, {aspects[-1]:g}] of {self.source}; pass --extrapolate to use it anyway")
-        k = int(np.clip(np.searchsorted(aspects, aspect_ratio), 1, max(len(aspects) - 1, 1)))
-        pair = [float(a) for a in aspects[max(k - 1, 0):k + 1]]
+        exact = np.abs(aspects - aspect_ratio) < 1e-9
+        if exact.any():                              # a calibrated aspect ratio: its own rows
+            pair = [float(aspects[exact][0])]
+        else:
+            k = int(np.clip(np.searchsorted(aspects, aspect_ratio), 1, max(len(aspects) - 1, 1)))
+            pair = [float(a) for a in aspects[max(k - 1, 0):k + 1]]
         values = [self._at_aspect(a, gamma, names, extrapolate) for a in pair]
         out = {}
         for name in names:

@@ -7,7 +7,6 @@ Frames are read one at a time from the trajectory, so long runs do not fill the 
 from __future__ import annotations
 
 import json
-import math
 import os
 import shutil
 import sys
@@ -56,9 +55,9 @@ def check_movie_options(out_path, every, fps, dpi):
         raise ParameterError(f"out_path must end in one of {', '.join(FORMATS)} (got {str(out_path)!r})")
     if isinstance(every, bool) or not isinstance(every, int) or every < 1:
         raise ParameterError(f"every must be an integer >= 1 (got {every!r})")
-    for name, value in (("fps", fps), ("dpi", dpi)):
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 < value < math.inf:
-            raise ParameterError(f"{name} must be a number in (0, inf) (got {value!r})")
+    for name, lo, hi, value in (("--fps", 0.1, 1000.0, fps), ("--dpi", 20.0, 1000.0, dpi)):
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not lo <= value <= hi:
+            raise ParameterError(f"{name} must be a number in [{lo:g}, {hi:g}] (got {value!r})")
 
 
 def ffmpeg_executable():
@@ -100,7 +99,7 @@ def write_movie(trajectory_path, out_path, every=1, fps=20, dpi=100, progress=Tr
     """
     check_movie_options(out_path, every, fps, dpi)
     if os.path.exists(out_path) and not overwrite:
-        raise FileExistsError(f"{out_path} exists (use overwrite to replace it)")
+        raise FileExistsError(f"{out_path} exists; pass --overwrite to replace it")
     writer, rc = movie_writer(out_path, fps)
     tmp = partial_path(out_path)
     try:

@@ -103,8 +103,8 @@ class ModelParams:
     def __post_init__(self):
         _check("n_rods", self.n_rods, lo=1, lo_open=False, integer=True)
         object.__setattr__(self, "n_rods", int(self.n_rods))
-        _check("aspect_ratio", self.aspect_ratio, lo=1.0)
-        _check("radius", self.radius, lo=0.5 * self.aspect_ratio)
+        _check("aspect_ratio", self.aspect_ratio, lo=1.0, hi=1000.0)
+        _check("radius", self.radius, lo=0.5 * self.aspect_ratio, hi=1e6)
         _check("drive_mean", self.drive_mean, lo=0.0, lo_open=False)
         for name in ("drive_variance", "perpendicular_variance", "torque_variance",
                      "heading_jump_rate"):
@@ -182,7 +182,7 @@ class RunParams:
         if self.t_end / self.dt > MAX_STEPS:
             raise ParameterError(f"t_end / dt must be at most {MAX_STEPS:.0e} steps "
                                  f"(got {self.t_end:g} / {self.dt:g} = {self.t_end / self.dt:.3g})")
-        _check("seed", self.seed, lo=0, lo_open=False, integer=True)
+        _check("seed", self.seed, lo=0, lo_open=False, hi=2 ** 63 - 1, integer=True)
         _check("steps_per_contact", self.steps_per_contact, lo=1, lo_open=False, integer=True)
         object.__setattr__(self, "seed", int(self.seed))
         object.__setattr__(self, "steps_per_contact", int(self.steps_per_contact))
@@ -190,6 +190,8 @@ class RunParams:
     def steps(self, name, interval):
         """Whole number of time steps in ``interval`` (t0), or ParameterError naming ``name``."""
         n = interval / self.dt
+        if not math.isfinite(n) or n > MAX_STEPS:
+            raise ParameterError(f"{name} must be at most {MAX_STEPS:.0e} time steps (got {interval})")
         if abs(n - round(n)) > 1e-6 * max(1.0, n) or round(n) < 1:
             raise ParameterError(f"{name} must be a positive multiple of dt={self.dt} (got {interval})")
         return int(round(n))

@@ -79,13 +79,17 @@ def open_ours(path, mode="r"):
     try:
         f = h5py.File(path, mode, locking=False) if mode == "r" else h5py.File(path, mode)
     except OSError as err:
-        raise NotOurFileError(f"{path}: not an HDF5 file ({err})") from None
+        first = str(err).splitlines()[0] if str(err) else type(err).__name__
+        raise NotOurFileError(f"{path}: not an HDF5 file ({first})") from None
     try:
         name = f["h5md/creator"].attrs["name"]
-        _ = f["parameters"].attrs["config"], f["particles/rods/position/value"]
-    except KeyError:
+        config = json.loads(f["parameters"].attrs["config"])
+        _ = config["model"], f["particles/rods/position/step"]
+        for element in ELEMENTS:
+            _ = f[f"particles/rods/{element}/value"]
+    except (KeyError, ValueError, TypeError):
         f.close()
-        raise NotOurFileError(f"{path}: not a polarrods H5MD trajectory") from None
+        raise NotOurFileError(f"{path}: not a polarrods H5MD trajectory (or a damaged one)") from None
     if name != CREATOR:
         f.close()
         raise NotOurFileError(f"{path}: written by {name!r}, not by {CREATOR}")

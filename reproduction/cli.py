@@ -8,6 +8,7 @@ import os
 import sys
 
 from reduced2d.drive_table import CalibrationError
+from rods_common.files import check_output
 from reduced2d.params import ParameterError
 
 from . import pipeline, plan as plans
@@ -50,11 +51,10 @@ def run(args) -> list:
     if args.plan and args.quick:
         raise ParameterError("--plan and --quick exclude each other")
     plan = plans.load(args.plan) if args.plan else plans.PLANS["quick" if args.quick else "full"]()
-    if os.path.exists(args.out) and not os.path.isdir(args.out):
-        raise ParameterError(f"--out must be a folder; {args.out} is a file")
-    parent = os.path.dirname(os.path.abspath(args.out))
-    if not os.path.isdir(parent):
-        raise ParameterError(f"--out: folder {parent} does not exist")
+    try:
+        check_output(args.out, "--out", folder=True)
+    except ValueError as err:
+        raise ParameterError(str(err)) from None
     pipeline.prepare(args.out, plan, args.overwrite)
     with _executors(args) as (ex3, ex2):
         return pipeline.reproduce(args.out, plan, ex3, ex2, progress=not args.no_progress)
@@ -64,8 +64,8 @@ def main(argv=None) -> int:
     args = _parser().parse_args(argv)
     try:
         found = run(args)
-    except (ParameterError, CalibrationError, FileExistsError, ValueError) as err:
-        print(f"rods-reproduce: error: {err}", file=sys.stderr)
+    except (ParameterError, CalibrationError, FileExistsError, ValueError, OSError) as err:
+        print(f"rods-reproduce: error: {str(err).splitlines()[0] if str(err) else err!r}", file=sys.stderr)
         return 2
     if args.json:
         print(json.dumps(found, indent=1))

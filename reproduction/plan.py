@@ -101,7 +101,46 @@ def load(path) -> dict:
     if not isinstance(plan, dict) or not need <= set(plan):
         missing = sorted(need - set(plan)) if isinstance(plan, dict) else sorted(need)
         raise ParameterError(f"--plan: {path} is not a plan (missing {', '.join(missing)})")
+    problem = check(plan)
+    if problem:
+        raise ParameterError(f"--plan: {path}: {problem}")
     return plan
+
+
+def check(plan: dict) -> str | None:
+    """What is wrong with a plan's tables (None if nothing), before anything runs."""
+    import math
+    extra = sorted(set(plan) - set(full()))
+    if extra:
+        return f"unknown key(s) {', '.join(extra)}"
+    tables = {"single_rod": ("gammas", "seeds", "duration_s", "pdf_gamma"),
+              "calibration": ("source", "protocol", "bootstrap", "taus_s", "gammas"),
+              "collective": ("t_end", "from_time", "output_interval", "large_t_end", "large_from_time",
+                             "seed", "checkpoint_interval", "runs")}
+    for name, keys in tables.items():
+        table = plan[name]
+        if not isinstance(table, dict) or not set(keys) <= set(table):
+            return f"{name} must be a table with {', '.join(keys)}"
+
+    def number(v, lo, hi):
+        return not isinstance(v, bool) and isinstance(v, (int, float)) and math.isfinite(v) and lo <= v <= hi
+    s, c, k = plan["single_rod"], plan["calibration"], plan["collective"]
+    if not (isinstance(s["gammas"], list) and s["gammas"] and all(number(g, 0, 10) for g in s["gammas"])):
+        return "single_rod.gammas must be a list of Gamma in [0, 10]"
+    if not (isinstance(s["seeds"], int) and 1 <= s["seeds"] <= 10000 and number(s["duration_s"], 0.2, 1e5)):
+        return "single_rod.seeds must be in [1, 10000] and duration_s in [0.2, 1e5] s"
+    if c["source"] not in ("fit", "shipped") or c["protocol"] not in PROTOCOLS:
+        return f"calibration.source must be fit or shipped and protocol one of {', '.join(PROTOCOLS)}"
+    if c["source"] == "fit" and not all(any(abs(g - h) < 1e-9 for h in s["gammas"]) for g in c["gammas"]):
+        return "calibration.gammas must be among single_rod.gammas when the source is fit"
+    if not (isinstance(plan["blocks"], int) and 2 <= plan["blocks"] <= 100):
+        return "blocks must be a whole number in [2, 100]"
+    for key in ("t_end", "from_time", "output_interval", "large_t_end", "large_from_time", "checkpoint_interval"):
+        if not number(k[key], 0 if "from" in key else 1e-6, 1e9):
+            return f"collective.{key} must be a number of t0 in (0, 1e9]"
+    if not (isinstance(k["runs"], list) and k["runs"] and all(isinstance(r, dict) and {"name", "roles", "gamma", "model"} <= set(r) for r in k["runs"])):
+        return "collective.runs must be a list of runs (name, roles, gamma, model)"
+    return None
 
 
 def run_table(plan: dict, run: dict) -> dict:

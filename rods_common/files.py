@@ -7,6 +7,23 @@ import json
 import os
 
 
+def check_output(path, flag: str, folder: bool = False) -> None:
+    """ValueError naming ``flag`` unless ``path`` can be written: not empty, its parent an
+    existing folder, and ``path`` itself not a folder (unless ``folder``, then not a file)."""
+    if not str(path):
+        raise ValueError(f"{flag} must name a {'folder' if folder else 'file'} (got an empty string)")
+    parent = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(parent):
+        what = "is a file, not a folder" if os.path.exists(parent) else "does not exist"
+        raise ValueError(f"{flag}: folder {parent} {what}")
+    if not os.access(parent, os.W_OK):
+        raise ValueError(f"{flag}: folder {parent} is not writable")
+    if folder and os.path.exists(path) and not os.path.isdir(path):
+        raise ValueError(f"{flag} must be a folder; {path} is a file")
+    if not folder and os.path.isdir(path):
+        raise ValueError(f"{flag} must be a file; {path} is a folder")
+
+
 def refuse_existing(path, overwrite: bool = False) -> None:
     """FileExistsError naming ``path`` if it exists and not ``overwrite``."""
     if os.path.exists(path) and not overwrite:
