@@ -42,7 +42,7 @@ def _add_model_options(p):
     p.add_argument("--json", action="store_true", help="print results as JSON on stdout")
 
 
-MIN_DURATION_S = 0.2     # the shortest run whose statistics can be computed (40 frames)
+MIN_DURATION_S = 0.1     # the shortest run whose statistics can be computed (20 frames)
 MAX_SEEDS = 10000
 
 

@@ -157,8 +157,8 @@ def cmd_run(a):
     from . import table
     if not 1 <= a.seeds <= 10000:
         raise ValueError(f"--seeds must be in [1, 10000] (got {a.seeds})")
-    if not (0.2 <= a.duration <= 1e5):
-        raise ValueError(f"--duration must be in [0.2, 1e5] s (got {a.duration})")
+    if not (0.1 <= a.duration <= 1e5):
+        raise ValueError(f"--duration must be in [0.1, 1e5] s (got {a.duration})")
     if not 2 <= a.bootstrap <= 100000:
         raise ValueError(f"--bootstrap must be in [2, 100000] (got {a.bootstrap})")
     if a.seed < 0:

@@ -45,7 +45,7 @@ def test_existing_output_is_not_overwritten(tmp_path, capsys):
 
 @pytest.mark.parametrize("args, word", [
     (["run", "--gamma", "11", "--duration", "1", "--out", "x.h5"], "gamma"),
-    (["run", "--gamma", "2", "--duration", "-1", "--out", "x.h5"], "duration_s"),
+    (["run", "--gamma", "2", "--duration", "-1", "--out", "x.h5"], "--duration"),
     (["run", "--gamma", "2", "--out", "x.h5", "--time-step-s", "0.5"], "time_step_s"),
     (["run", "--gamma", "2", "--out", "x.h5", "--roughness-slope-rad", "0.3"], "roughness_slope_rad"),
     (["sweep", "--gammas", "5:1:0.5", "--out", "x.h5"], "gammas"),
