@@ -280,6 +280,12 @@ def cmd_wall_compare(a):
               f"3D {_pm(esc['3d'], esc['3d_err'])}, 2D {_pm(esc['2d'], esc['2d_err'])}")
 
 
+def _one_line(err: Exception) -> str:
+    """The first line of an error's message (h5py's hold several), or its repr."""
+    text = str(err)
+    return text.splitlines()[0] if text else repr(err)
+
+
 def _pm(value, err):
     if value is None:
         return "n/a"
@@ -301,8 +307,7 @@ def main(argv=None) -> int:
         {"run": cmd_run, "show": cmd_show, "plot": cmd_plot, "closure": cmd_closure,
          "wall-compare": cmd_wall_compare}[a.command](a)
     except (ValueError, FileExistsError, FileNotFoundError, OSError) as e:
-        print(f"rods-calibrate {a.command}: error: {str(e).splitlines()[0] if str(e) else e!r}",
-              file=sys.stderr)
+        print(f"rods-calibrate {a.command}: error: {_one_line(e)}", file=sys.stderr)
         return 2
     except (KeyError, TypeError, AttributeError) as e:
         if a.command == "run":

@@ -65,7 +65,8 @@ def main(argv=None) -> int:
     try:
         found = run(args)
     except (ParameterError, CalibrationError, FileExistsError, ValueError, OSError) as err:
-        print(f"rods-reproduce: error: {str(err).splitlines()[0] if str(err) else err!r}", file=sys.stderr)
+        text = str(err)
+        print(f"rods-reproduce: error: {text.splitlines()[0] if text else repr(err)}", file=sys.stderr)
         return 2
     if args.json:
         print(json.dumps(found, indent=1))

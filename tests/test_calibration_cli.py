@@ -103,7 +103,7 @@ def test_existing_output_is_kept_without_overwrite(calibrated, sweep, capsys):
     (["--taus", "0,1"], "taus must"),
     (["--taus", "a,b"], "taus must be a comma list"),
     (["--gammas", "2.5"], "gamma=2.5 is not in the sweep"),
-    (["--bootstrap", "1"], "bootstrap must be >= 2"),
+    (["--bootstrap", "1"], "--bootstrap must be in [2, 100000]"),
     (["--tau-noise", "0.01"], "tau_noise must be in [0.05, 20.0]"),
 ])
 def test_bad_run_options_exit_2_with_one_line(sweep, tmp_path, capsys, args, match):
@@ -183,7 +183,7 @@ def test_closure_command_reports_every_channel_and_refuses_bad_input(capsys):
     assert len(rows) == 9 and {r["channel"] for r in rows} == {"parallel", "perpendicular", "heading"}
     assert all(r["aspect_ratio"] == 4.0 and r["gamma"] == 2.0 and r["relative"] >= 0 for r in rows)
     assert main(["closure", "--rods", "0"]) == 2
-    assert "rods must be >= 1" in capsys.readouterr().err
+    assert "--rods must be in [1, 100000]" in capsys.readouterr().err
     assert main(["closure", "--gamma", "9"]) == 2
     assert "no calibrated row matches" in capsys.readouterr().err
     assert main(["closure", "--aspect-ratio", "4", "--gamma", "2", "--duration", "100"]) == 2
