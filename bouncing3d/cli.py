@@ -61,6 +61,15 @@ def _check_counts(a) -> None:
             check_output(path, f"--{flag}", folder=(flag == "outdir"))
 
 
+def _add_batch_options(p):
+    """The output and executor options of the commands that run many worlds."""
+    p.add_argument("--out", required=True)
+    p.add_argument("--workers", type=int, default=None, help="local processes (default: cores)")
+    p.add_argument("--scheduler", default=None, help="dask.distributed scheduler address")
+    p.add_argument("--overwrite", action="store_true")
+    p.add_argument("--resume", action="store_true", help="skip runs already in --out")
+
+
 def _base_config(a, gamma: float, duration_s: float, seeds) -> RunConfig:
     toml = {}
     if getattr(a, "config", None):
@@ -258,12 +267,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--seeds", type=int, default=8, help="number of seeds")
     s.add_argument("--first-seed", type=int, default=0)
     s.add_argument("--duration", type=float, default=60.0, help="simulated seconds per run")
-    s.add_argument("--out", required=True)
     s.add_argument("--rods-per-world", type=int, default=8)
-    s.add_argument("--workers", type=int, default=None, help="local processes (default: cores)")
-    s.add_argument("--scheduler", default=None, help="dask.distributed scheduler address")
-    s.add_argument("--overwrite", action="store_true")
-    s.add_argument("--resume", action="store_true", help="skip runs already in --out")
+    _add_batch_options(s)
     _add_model_options(s)
     s.set_defaults(func=cmd_sweep)
 
@@ -306,11 +311,7 @@ def build_parser() -> argparse.ArgumentParser:
     w.add_argument("--duration", type=float, default=20.0, help="simulated seconds per run")
     w.add_argument("--distance-l", type=float, default=None,
                    help="start distance of the centres from the wall, in rod lengths (default 1.5)")
-    w.add_argument("--out", required=True)
-    w.add_argument("--workers", type=int, default=None, help="local processes (default: cores)")
-    w.add_argument("--scheduler", default=None, help="dask.distributed scheduler address")
-    w.add_argument("--overwrite", action="store_true")
-    w.add_argument("--resume", action="store_true", help="skip runs already in --out")
+    _add_batch_options(w)
     _add_model_options(w)
     w.set_defaults(func=cmd_wall)
 
