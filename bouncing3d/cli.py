@@ -99,6 +99,8 @@ def _base_config(a, gamma: float, duration_s: float, seeds) -> RunConfig:
         if getattr(a, k, None) is not None:
             run_kw[k] = getattr(a, k)
     rod = Rod(**rod_kw)
+    if getattr(a, "aspect_ratio", None) is not None and not math.isfinite(a.aspect_ratio):
+        raise ValueError(f"--aspect must be a finite number (got {a.aspect_ratio})")
     if getattr(a, "aspect_ratio", None) is not None and abs(a.aspect_ratio - rod.aspect_ratio) >= 0.01:
         rod = rod.with_aspect_ratio(a.aspect_ratio)      # within 0.01: the rod as it is
     return RunConfig(gamma=gamma, duration_s=duration_s, seeds=tuple(seeds), rod=rod,

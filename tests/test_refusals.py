@@ -88,6 +88,7 @@ BOUNCE = [
     (["plot", "{d}/rod.h5", "--gamma", "7", "--outdir", "{d}/p"], "--gamma 7"),
     (["sweep", "--gammas", "3", "--seeds", "1", "--duration", "0.3", "--out", "{d}/rod.h5", "--resume"], "'run' file"),
     (["wall", "--gamma", "2", "--angles", "0:inf:10", "--out", "{d}/w.h5"], "angles"),
+    (["wall", "--gamma", "2", "--angles", "0", "--aspect", "nan", "--out", "{d}/w.h5"], "--aspect"),
 ]
 
 
