@@ -363,12 +363,16 @@ class PlateWorld:
 
     def wall_contacts(self):
         """As :meth:`contacts`, for the rods' contacts with the wall (none without one)."""
-        return [] if self.wall is None else self._contacts_with(self.wall)
+        return [] if self.wall is None else self._contacts_with(self.wall, only=True)
 
-    def _contacts_with(self, body: int):
+    def _contacts_with(self, body: int, only: bool = False):
+        """Touching contacts between ``body`` and the rods; ``only``: ask Bullet for that
+        body's points alone (the plate's are nearly all of them, so it takes the list)."""
         out = []
         s, index = self.s, self._index
-        for cp in pb.getContactPoints(physicsClientId=self.cid):
+        points = pb.getContactPoints(bodyA=body, physicsClientId=self.cid) if only \
+            else pb.getContactPoints(physicsClientId=self.cid)
+        for cp in points:
             if cp[9] <= 0.0:
                 continue
             if cp[1] == body:
