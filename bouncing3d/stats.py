@@ -157,6 +157,23 @@ def phase_spread(phase_rad) -> float:
     return float(1.0 - np.abs(np.mean(np.exp(1j * p))))
 
 
+def random_phase_spread(flight_s, gamma: float, frequency_hz: float) -> float:
+    """Phase spread (as :func:`phase_spread`) of impacts that arrive at random moments, not
+    locked to the plate: their rate at plate phase phi (plate height A sin phi) is the speed at
+    which rod and plate approach, u + A w cos phi where positive, with u = g T / 2 the fall
+    speed after a flight of T (each of ``flight_s``, s; the plate's own travel during the
+    flight neglected). 1 - pi/4 for u << A w, 1 - A w / (2 u) for u >= A w; NaN if empty."""
+    u = 0.5 * G_M_S2 * np.asarray(flight_s, float)
+    if u.size == 0:
+        return float("nan")
+    a_w = gamma * G_M_S2 / (2 * np.pi * frequency_hz)
+    phi = np.linspace(0.0, 2 * np.pi, 2881)[:-1]
+    cos = np.cos(phi)
+    rate = sum(np.maximum(0.0, chunk[:, None] + a_w * cos[None]).sum(axis=0)
+               for chunk in np.array_split(u, max(1, u.size // 4096)))
+    return float(1.0 - np.abs(np.sum(rate * np.exp(1j * phi)) / np.sum(rate)))
+
+
 def run_statistics(run: dict, frequency_hz: float, min_flight_s: float = MIN_FLIGHT_S) -> dict:
     """Statistics of one rod.  ``run`` holds t_s, com_m, quat, impact_t_s,
     impact_phase_rad, impact_flight_s (as written by bouncing3d.io)."""
@@ -197,7 +214,8 @@ def summarize(runs_by_gamma: dict, frequency_hz: float, min_flight_s: float = MI
 
     Velocities in mm/s with standard errors over seeds; cycles_between_impacts
     is total cycles / total impacts (inf if none); impact_phase_spread pools
-    the impacts of all seeds.
+    the impacts of all seeds; the ``_camera`` spreads pool those after flights of
+    CAMERA_FLIGHT_S, beside the spread random-phase impacts of the same flights would have.
     """
     out = []
     for g in sorted(runs_by_gamma):
@@ -224,6 +242,11 @@ def summarize(runs_by_gamma: dict, frequency_hz: float, min_flight_s: float = MI
         ph = np.concatenate([np.asarray(r["impact_phase_rad"])[impact_mask(r["impact_flight_s"], min_flight_s)]
                              for r in runs])
         row["impact_phase_spread"] = phase_spread(ph)
+        camera = [impact_mask(r["impact_flight_s"], CAMERA_FLIGHT_S) for r in runs]
+        row["impact_phase_spread_camera"] = phase_spread(np.concatenate(
+            [np.asarray(r["impact_phase_rad"])[m] for r, m in zip(runs, camera)]))
+        row["random_phase_spread_camera"] = random_phase_spread(np.concatenate(
+            [np.asarray(r["impact_flight_s"])[m] for r, m in zip(runs, camera)]), g, frequency_hz)
         row["n_seeds"] = len(runs)
         row["duration_s"] = float(np.mean([x["duration_s"] for x in st]))
         out.append(row)

@@ -13,7 +13,7 @@ from . import config as cfg
 from . import drive_table, runner, trajectory
 from .params import ParameterError
 from .simulation import SimulationError
-from .window import PAPER_TAU_T0, analysis_window
+from .window import PAPER_TAU_T0
 
 PROG = "rods-collective"
 
@@ -111,7 +111,8 @@ def _parser():
         sp.add_argument("--json", action="store_true", help="print what was written as JSON")
     for sp in (ana, plot):
         sp.add_argument("--from-time", type=float, default=None,
-                        help="skip frames before this time (t0); default: the first fifth of the run")
+                        help="skip frames before this time (t0); default: where the fraction of rods "
+                             "at the wall stops changing")
         sp.add_argument("--tau", type=float, default=None,
                         help=f"displacement time for velocities (t0); default the paper's 5 s = "
                              f"{PAPER_TAU_T0:.0f} t0, or half the analysed span if shorter")
@@ -121,16 +122,9 @@ def _parser():
 
 
 def _analyze(path, from_time, tau):
-    from .analysis import collective_summary
-    data = trajectory.read(path)
-    keep, lag, interval = analysis_window(data["time"], from_time, tau)
-    model = data["config"]["model"]
-    result = collective_summary(data["position"][keep], data["angle"][keep], model["radius"],
-                                model["aspect_ratio"], lag, frame_interval=interval)
-    result["input"] = {"file": str(path), "frames": int(keep.sum()),
-                       "from_time": float(data["time"][keep][0]), "tau": lag * interval,
-                       "frame_interval": interval, "n_rods": model["n_rods"],
-                       "radius": model["radius"], "aspect_ratio": model["aspect_ratio"]}
+    from .analysis import measure_file
+    result = measure_file(path, from_time, tau)
+    result["input"] = {"file": str(path)}
     return result
 
 

@@ -29,6 +29,8 @@ import numpy as np
 
 from rods_common.files import write_text
 
+from .shape import PAPER_T0_S
+
 SCHEMA, SCHEMA_VERSION = "polarrods.calibration", 2
 DEFAULT_PATH = Path(__file__).with_name("default_calibration.json")
 REQUIRED = {"F": 0.0, "V": 0.0, "gamma_friction": None, "tau_noise": None}   # name: lower bound (None: > 0)
@@ -147,7 +149,7 @@ class DriveTable:
         for r in self.rows:
             if r.get("units", {}).get("time_s"):
                 return float(r["units"]["time_s"])
-        return math.sqrt(4.76e-3 / 9.81)
+        return PAPER_T0_S
 
     def _rows_of(self, aspect_ratio: float) -> list:
         return self._by_aspect[float(aspect_ratio)]

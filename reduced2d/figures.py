@@ -3,7 +3,7 @@
 The drawing functions take plain arrays or analysis results (lengths in d, times in t0,
 angles in rad, u = (cos theta, sin theta) toward the light end) and return a
 :class:`matplotlib.figure.Figure` drawn off screen. :func:`write_figures` reads a trajectory,
-runs the analyses of :mod:`reduced2d.analysis` on a time window and writes the six figures as
+measures it with :func:`reduced2d.analysis.measure` and writes the six figures as
 PNG files. Rods are drawn as capsules (width 1 d, length A_r d) with the heavy half dark.
 """
 from __future__ import annotations
@@ -19,9 +19,7 @@ from matplotlib.patches import Circle
 from matplotlib.ticker import FuncFormatter
 
 from . import trajectory
-from .analysis import (REFERENCE_SLOPES, BoxVelocityField, NumberFluctuations, RadialDensity,
-                       VelocityCorrelation, VelocityOrientationAngle, displacement_velocities, rod_area)
-from .window import analysis_window
+from .analysis import REFERENCE_SLOPES, RadialDensity, rod_area
 
 #: Points on each semicircular end cap of a drawn capsule (odd, so the tip is one of them).
 CAP_POINTS = 13
@@ -307,52 +305,57 @@ def output_paths(trajectory_path, outdir, overwrite=False):
     return paths
 
 
-def collective_figures(positions, theta, times, model, lag, interval, box=2.0):
-    """The six figures {name: Figure} for frames positions (F, N, 2) in d, theta (F, N) rad at
-    times (F,) in t0 of a run with ``model`` (config dict); velocities from displacements over
-    ``lag`` frames of ``interval`` t0 in boxes of side ``box`` (d). Number fluctuations need
-    at least 20 frames and are left out otherwise."""
+def collective_figures(measured, last_positions, last_theta):
+    """The six figures {name: Figure} of one :func:`reduced2d.analysis.measure` result (with its
+    "model"), the snapshot from the last frame positions (N, 2) in d and angles (N,) rad. The
+    number-fluctuation figure is left out when the window had too few frames for it."""
+    model, win, curves = measured["model"], measured["window"], measured["curves"]
     radius, aspect = model["radius"], model["aspect_ratio"]
-    window = run_title(model, (times[0], times[-1]))
-    disp = displacement_velocities(positions, lag, interval, theta)
-    density = RadialDensity().compute(positions, theta, radius, aspect)
-    field = BoxVelocityField(box).compute(disp.positions[-1:], disp.velocities[-1:], radius)
-    corr = VelocityCorrelation().compute(disp.positions, disp.velocities)
-    angle = VelocityOrientationAngle(box).compute(disp.positions, disp.velocities, disp.theta, radius)
-    tau_text = f", $\\tau = {lag * interval:.3g}\\,t_0$"
+    window = run_title(model, (win["from_time"], win["to_time"]))
+    tau_text = f", $\\tau = {win['tau']:.3g}\\,t_0$"
+    field = curves["field"]
+    nan = lambda values: np.array([np.nan if v is None else v for v in np.ravel(values)], float)  # noqa: E731
+    velocity = np.array([[[np.nan if x is None else x for x in v] for v in row] for row in field["velocity"]], float)
+    vorticity = nan(field["vorticity"]).reshape(velocity.shape[:2])
     figures = {
-        "snapshot": snapshot_figure(positions[-1], theta[-1], radius, aspect,
-                                    run_title(model, (times[-1], times[-1]))),
-        "radial_density": radial_density_figure(density.centres, density.rho,
+        "snapshot": snapshot_figure(last_positions, last_theta, radius, aspect,
+                                    run_title(model, (win["to_time"], win["to_time"]))),
+        "radial_density": radial_density_figure(np.array(curves["rho"]["r_over_R"]), nan(curves["rho"]["rho"]),
                                                 model["n_rods"] * rod_area(aspect) / (np.pi * radius ** 2),
                                                 window),
         "velocity_field": velocity_field_figure(
-            field.centres, field.velocity[0], field.vorticity[0], radius, box,
-            run_title(model, (times[-1 - lag], times[-1])) + tau_text + f", ${box:g}d$ boxes"),
-        "velocity_correlation": velocity_correlation_figure(corr.centres, corr.C, corr.decay_length,
-                                                            window + tau_text),
-        "velocity_orientation": orientation_angle_figure(angle.centres, angle.pdf, angle.mean_cos,
-                                                         window + tau_text),
+            np.array(field["centres"]), velocity, vorticity, radius, 2.0,
+            run_title(model, (win["to_time"] - win["tau"], win["to_time"])) + tau_text + ", $2d$ boxes"),
+        "velocity_correlation": velocity_correlation_figure(
+            np.array(curves["C"]["r"]), nan(curves["C"]["C"]), measured["decay_length"]["value"],
+            window + tau_text),
+        "velocity_orientation": orientation_angle_figure(
+            np.array(curves["angle"]["phi"]), nan(curves["angle"]["pdf"]),
+            measured["velocity_orientation_mean_cos"]["value"], window + tau_text),
     }
-    fluct = NumberFluctuations()
-    if len(positions) >= 2 * fluct.n_blocks:
-        fluct.compute(positions, radius)
+    fluct = curves["number_fluctuations"]
+    if fluct:
+        slope = measured["fluctuation_slope"]
         figures["number_fluctuations"] = number_fluctuations_figure(
-            fluct.mean, fluct.std, fluct.slope, fluct.intercept, fluct.slope_error, fluct.fitted, window)
+            nan(fluct["n"]), nan(fluct["delta_n"]), slope["value"], fluct["intercept"], slope["error"],
+            nan(fluct["fitted"]) > 0.5, window)
     return {name: figures[name] for name in FIGURE_NAMES if name in figures}
 
 
 def write_figures(trajectory_path, outdir, from_time=None, tau=None, overwrite=False, dpi=200):
-    """Read a trajectory, analyse frames from ``from_time`` (t0) with velocities over ``tau`` (t0)
-    (defaults as :func:`analysis_window`) and write the figures as PNG files in ``outdir``
-    (created if needed) as ``<stem>_<name>.png``. Returns the list of written paths; the
-    number-fluctuation figure is left out with fewer than 20 analysed frames. Refuses to
-    overwrite existing files unless ``overwrite``."""
+    """Read a trajectory, measure it (:func:`reduced2d.analysis.measure_file`: frames from
+    ``from_time`` (t0), by default where the wall population stops changing, velocities over
+    ``tau`` (t0)) and write the figures as PNG files in ``outdir`` (created if needed) as
+    ``<stem>_<name>.png``. Returns the list of written paths; the number-fluctuation figure is
+    left out with fewer than 20 analysed frames. Refuses to overwrite existing files unless
+    ``overwrite``."""
+    from .analysis import measure
     paths = output_paths(trajectory_path, outdir, overwrite)
     data = trajectory.read(trajectory_path)
-    keep, lag, interval = analysis_window(data["time"], from_time, tau)
-    figures = collective_figures(data["position"][keep], data["angle"][keep], data["time"][keep],
-                                 data["config"]["model"], lag, interval)
+    model = data["config"]["model"]
+    measured = {**measure(data["position"], data["angle"], data["time"], model["radius"], model["aspect_ratio"],
+                          from_time, tau), "model": model}
+    figures = collective_figures(measured, data["position"][-1], data["angle"][-1])
     Path(outdir).mkdir(parents=True, exist_ok=True)
     written = []
     for name, fig in figures.items():

@@ -10,7 +10,7 @@ import math
 from dataclasses import dataclass
 
 from . import contact
-from .analysis.density import rod_area  # noqa: F401  (re-exported: projected rod area, d^2)
+from .shape import rod_area  # noqa: F401  (re-exported: projected rod area, d^2)
 
 
 MIN_DT = 1e-6        # t0: the shortest time step a run accepts

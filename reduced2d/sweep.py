@@ -22,13 +22,13 @@ from tqdm import tqdm
 from rods_common.executors import local_processes
 from rods_common.files import atomic_path, write_json
 
-from . import config, runner, trajectory
+from . import config, runner
 from .params import ModelParams, ParameterError
-from .window import analysis_window
 
-RESULTS = ("wall_aggregation", "Q", "fluctuation_slope", "fluctuation_slope_error",
-           "correlation_decay_length", "correlation_contact_decay_length",
-           "velocity_orientation_mean_cos", "enstrophy")
+#: The scalars of :func:`reduced2d.analysis.measure` kept in the index, each with ``<name>_error``.
+RESULTS = ("wall_aggregation", "wall_fraction", "Q", "fluctuation_slope", "decay_length", "contact_decay_length",
+           "contact_decay_length_short", "velocity_orientation_mean_cos", "swirl_coherence", "swirl_enstrophy",
+           "mean_speed")
 
 
 def points(data: dict):
@@ -59,22 +59,14 @@ def _point_paths(outdir, k):
 
 
 def analyse_point(path):
-    """Scalar results of one finished point (see RESULTS), from its trajectory."""
-    from .analysis import collective_summary
-    data = trajectory.read(path)
-    keep, lag, interval = analysis_window(data["time"])
-    model = data["config"]["model"]
-    res = collective_summary(data["position"][keep], data["angle"][keep], model["radius"],
-                             model["aspect_ratio"], lag, frame_interval=interval)
-    fluct = res["number_fluctuations"] or {}
-    return {"wall_aggregation": res["wall_aggregation"]["ratio"],
-            "Q": res["nearest_neighbour_order"]["Q"],
-            "fluctuation_slope": fluct.get("slope"),
-            "fluctuation_slope_error": fluct.get("slope_error"),
-            "correlation_decay_length": res["velocity_correlation"]["decay_length"],
-            "correlation_contact_decay_length": res["velocity_correlation"]["contact_decay_length"],
-            "velocity_orientation_mean_cos": res["velocity_orientation_angle"]["mean_cos"],
-            "enstrophy": res["velocity_field"]["enstrophy"]}
+    """Scalar results of one finished point (see RESULTS) and their errors, from its trajectory;
+    the window starts where the wall population stops changing."""
+    from .analysis import measure_file
+    res = measure_file(path)
+    row = {"from_time": res["window"]["from_time"]}
+    for key in RESULTS:
+        row[key], row[f"{key}_error"] = res[key]["value"], res[key]["error"]
+    return row
 
 
 def run_point(base, overrides, outdir, k, threads=1):

@@ -1,6 +1,6 @@
 """The report's figures, comparing runs as the paper's panels do (Figs. 2-4), from the measures.
 
-Each function takes measure dicts (see :mod:`.measure`; lengths in d) and writes one PNG, and
+Each function takes measure dicts (see :mod:`reduced2d.analysis.measure`; lengths in d) and writes one PNG, and
 returns its path. Rods are drawn with the heavy half dark, as in reduced2d's figures.
 """
 from __future__ import annotations
@@ -118,10 +118,10 @@ def _curves(path, curves, xlabel, ylabel, style="o-", xlim=None, zero_line=False
 
 
 def correlations(path, measures, labels):
-    """C(r) of several runs against r/l (Fig. 4d)."""
-    curves = [(np.asarray(m["curves"]["C"]["r"], float) / m["model"]["aspect_ratio"], m["curves"]["C"]["C"], label)
-              for m, label in zip(measures, labels)]
-    return _curves(path, curves, r"$r/l$", r"$C(r)$", zero_line=True)
+    """C(r) of rod velocities over the short lag, of several runs, against r/l (Fig. 4d)."""
+    curves = [(np.asarray(m["curves"]["C_short"]["r"], float) / m["model"]["aspect_ratio"],
+               _nan(m["curves"]["C_short"]["C"]), label) for m, label in zip(measures, labels)]
+    return _curves(path, curves, r"$r/l$", r"$C(r)$, rod velocities over 0.25 s", zero_line=True)
 
 
 def angle_distributions(path, measures, labels):

@@ -6,12 +6,14 @@ Layout of the output folder::
     single_rod/sweep.h5             bouncing3d sweep (Fig. 1 statistics)
     calibration.json                the drive used by the collective runs
     calibration_fixed_friction.json F and V fitted with the friction held fixed (the paper's way)
-    collective/<run>.h5, <run>.json trajectories and their measures
+    collective/<run>_seed<k>.h5, .json   trajectories of each seed and their measures
+    collective/<run>.json           the measures combined over the seeds
     figures/*.png, report.md, claims.json
 """
 from __future__ import annotations
 
 import json
+import math
 import os
 import time
 from concurrent.futures import Executor, as_completed
@@ -24,7 +26,6 @@ from reduced2d import drive_table, runner
 from reduced2d.params import ParameterError
 
 from . import plan as plans
-from .measure import measure_file
 
 
 def write_json(path, data):
@@ -110,8 +111,8 @@ def calibrate(outdir, plan: dict, sweep_path) -> dict:
     return out
 
 
-def run_configuration(plan: dict, run: dict, calibrations: dict) -> dict:
-    """The reduced2d configuration {"model", "run", "calibration"} of one collective run."""
+def run_configuration(plan: dict, run: dict, calibrations: dict, seed: int) -> dict:
+    """The reduced2d configuration {"model", "run", "calibration"} of one seed of a collective run."""
     model = dict(run["model"])
     calib = None
     if "drive_mean" not in model:
@@ -125,41 +126,77 @@ def run_configuration(plan: dict, run: dict, calibrations: dict) -> dict:
             source, table = "shipped", drive_table.load()
         model = {**table.at(run["gamma"], aspect), **model}
         calib = {"gamma": run["gamma"], "aspect_ratio": aspect, "file": source, "noise": "all"}
-    return {"model": model, "run": plans.run_table(plan, run), "calibration": calib}
+    return {"model": model, "run": plans.run_table(plan, run, seed), "calibration": calib}
 
 
-def _collective_point(configuration: dict, traj: str, result_path: str, from_time: float, blocks: int):
-    """Run (or resume) one collective run, measure it and save the measures; returns them."""
+def _collective_point(configuration: dict, traj: str, result_path: str, earliest: float, blocks: int):
+    """Run (or resume) one seed of one collective run, measure it and save the measures (with
+    its last frame, for the snapshots); returns (wall seconds, the measures)."""
     import numba
+    import numpy as np
+    from reduced2d import trajectory
+    from reduced2d.analysis import measure_file
+    start = time.perf_counter()
     numba.set_num_threads(1)
     model, run, conf = run_config.build(configuration)
     if configuration["calibration"]:
         conf["calibration"] = configuration["calibration"]
     runner.complete(model, run, conf, traj)
-    result = {"configuration": configuration, **measure_file(traj, from_time, blocks)}
+    result = {"configuration": configuration, **measure_file(traj, earliest=earliest, blocks=blocks)}
+    data = trajectory.read(traj)
+    result["last_positions"] = np.asarray(data["position"][-1]).tolist()
+    result["last_angles"] = np.asarray(data["angle"][-1]).tolist()
     write_json(result_path, result)
-    return result
+    return time.perf_counter() - start, result
+
+
+def _log(progress, text):
+    """One line per finished step when the output is not a terminal (a log being tailed)."""
+    import sys
+    if not (progress and sys.stderr.isatty()):
+        print(text, file=sys.stderr, flush=True)
 
 
 def collective(outdir, plan: dict, calibrations: dict, executor: Executor, progress=True) -> dict:
-    """Run every collective run of the plan not yet measured; returns {name: measures}."""
+    """Run every seed of every collective run of the plan not yet measured, and combine the
+    seeds of each run (``collective/<run>.json``); returns {name: combined measures}."""
+    from .seeds import combine
     folder = os.path.join(outdir, "collective")
     os.makedirs(folder, exist_ok=True)
-    results, futures = {}, {}
-    order = sorted(plan["collective"]["runs"], key=lambda r: "large" not in r["roles"])   # longest first
+    seeds = plan["collective"]["seeds"]
+    done, futures = {}, {}
+    order = sorted(plan["collective"]["runs"], key=lambda r: -cost(plan, r))   # longest first
     for run in order:
-        traj, result_path = (os.path.join(folder, run["name"] + ext) for ext in (".h5", ".json"))
-        if os.path.exists(result_path):
-            results[run["name"]] = read_json(result_path)
-            continue
-        configuration = run_configuration(plan, run, calibrations)
-        futures[executor.submit(_collective_point, configuration, os.path.abspath(traj),
-                                os.path.abspath(result_path), plans.from_time(plan, run),
-                                plan["blocks"])] = run["name"]
+        for seed in seeds:
+            stem = os.path.join(folder, f"{run['name']}_seed{seed}")
+            if os.path.exists(stem + ".json"):
+                done[(run["name"], seed)] = read_json(stem + ".json")
+                continue
+            configuration = run_configuration(plan, run, calibrations, seed)
+            futures[executor.submit(_collective_point, configuration, os.path.abspath(stem + ".h5"),
+                                    os.path.abspath(stem + ".json"), plan["collective"]["min_from_time"],
+                                    plan["blocks"])] = (run["name"], seed)
     for fut in tqdm(as_completed(futures), total=len(futures), desc="collective runs",
                     disable=None if progress else True):
-        results[futures[fut]] = fut.result()
+        seconds, result = fut.result()
+        done[futures[fut]] = result
+        name, seed = futures[fut]
+        _log(progress, f"collective {name} seed {seed}: {seconds / 60:.1f} min, N = {result['model']['n_rods']}, "
+                       f"wall fraction {result['wall_fraction']['value']:.3g}, Q {result['Q']['value']:.3g}")
+    results, fresh = {}, {name for name, _ in futures.values()}
+    for run in plan["collective"]["runs"]:
+        path = os.path.join(folder, run["name"] + ".json")
+        if run["name"] in fresh or not os.path.exists(path):
+            write_json(path, combine([done[(run["name"], s)] for s in seeds]))
+        results[run["name"]] = read_json(path)
     return results
+
+
+def cost(plan: dict, run: dict) -> float:
+    """Rough cost of one seed of a run (rod-t0, denser runs weighted up), to start the longest first."""
+    model = run["model"]
+    n = model.get("n_rods") or model["area_fraction"] * math.pi * model["radius"] ** 2
+    return n * plans.run_table(plan, run, 0)["t_end"] * (1.0 + model.get("area_fraction", 0.0))
 
 
 def reproduce(outdir, plan: dict, executor_3d: Executor, executor_2d: Executor, progress=True) -> list:
@@ -170,11 +207,19 @@ def reproduce(outdir, plan: dict, executor_3d: Executor, executor_2d: Executor, 
     from . import claims, report
     start = time.perf_counter()
     sweep, rows = single_rod(outdir, plan, executor_3d, progress)
+    by_gamma = {r["gamma"]: r for r in rows}
+    drift = ", ".join(f"{g:g}: {by_gamma[g]['v_parallel_mm_s']:.1f}" for g in sorted(by_gamma))
+    _log(progress, f"single rod: {(time.perf_counter() - start) / 60:.1f} min, drift (mm/s) at Gamma {drift}")
     config, runs = io.read(sweep)
     rod_figures = make_all(config, runs, os.path.join(outdir, "figures"), gamma=plan["single_rod"]["pdf_gamma"],
                            overwrite=True)
+    step = time.perf_counter()
     calibrations = calibrate(outdir, plan, sweep)
+    _log(progress, f"calibration: {(time.perf_counter() - step) / 60:.1f} min, "
+                   f"{len(calibrations['main']['gammas'])} rows ({plan['calibration']['source']})")
     results = collective(outdir, plan, calibrations, executor_2d, progress)
     found = claims.evaluate(results, rows, plan)
     report.write(outdir, plan, rows, rod_figures, calibrations, results, found, time.perf_counter() - start)
+    _log(progress, f"claims: {'{} of {}'.format(*claims.verdict(found))} hold, "
+                   f"{(time.perf_counter() - start) / 60:.1f} min in all")
     return found

@@ -19,22 +19,41 @@ PROTOCOLS = {
 }
 
 
+#: The paper's Fig. 4b-d numerics: F0 = 1.0 at area fraction 0.68 in R_S and R_L. The paper gives
+#: no V for them; held here at its Gamma = 2 ratio V / F^2 = 0.16 / 0.25^2 (V = 2.56).
+PAPER_FIG4_DRIVE = (1.0, 0.16 / 0.25 ** 2)
+PAPER_FIG4_AREA_FRACTION = 0.68
+
+
 def _run(name, roles, gamma=3.0, n_rods=None, area_fraction=None, radius=R_SMALL, aspect_ratio=2.0,
-         drive=None, calibration="main"):
+         drive=None, calibration="main", t_end=None):
     model = {"radius": radius, "aspect_ratio": aspect_ratio}
     model.update({"n_rods": n_rods} if n_rods is not None else {"area_fraction": area_fraction})
     if drive is not None:
         model.update(drive_mean=drive[0], drive_variance=drive[1])
-    return {"name": name, "roles": roles.split(), "gamma": gamma, "calibration": calibration, "model": model}
+    run = {"name": name, "roles": roles.split(), "gamma": gamma, "calibration": calibration, "model": model}
+    if t_end is not None:
+        run["t_end"] = t_end
+    return run
 
 
-def _collective_runs(densities, aspects, noise_variances):
+def _collective_runs(densities, aspects, noise_variances, fig4_t_end):
+    """The runs of a plan; ``fig4_t_end`` = (R_S, R_L) durations (t0) of the paper's Fig. 4 runs."""
+    from reduced2d.shape import rod_area
+    import math
+    wall_area_fraction = 500 * rod_area(2.0) / (math.pi * R_SMALL ** 2)
     runs = [
         _run("gamma2_n500", "wall", gamma=2.0, n_rods=500),
         _run("gamma4_n500", "wall", gamma=4.0, n_rods=500),
         _run("gamma2_n500_aspect1.1", "wall", gamma=2.0, n_rods=500, aspect_ratio=1.1),
+        _run(f"gamma2_rho{wall_area_fraction:.3f}_aspect1.1", "wall equal_area", gamma=2.0,
+             area_fraction=round(wall_area_fraction, 4), aspect_ratio=1.1),
         _run("gamma3_n900", "small", gamma=3.0, n_rods=900),
         _run("gamma3_n5500_large", "large", gamma=3.0, n_rods=5500, radius=R_LARGE),
+        _run("paper_fig4_rho0.68", "fig4", area_fraction=PAPER_FIG4_AREA_FRACTION, drive=PAPER_FIG4_DRIVE,
+             t_end=fig4_t_end[0]),
+        _run("paper_fig4_rho0.68_large", "fig4 large", area_fraction=PAPER_FIG4_AREA_FRACTION, radius=R_LARGE,
+             drive=PAPER_FIG4_DRIVE, t_end=fig4_t_end[1]),
     ]
     runs += [_run(f"density_{phi:g}", "density aspect" if phi == 0.3 else "density", area_fraction=phi)
              for phi in densities]
@@ -49,7 +68,10 @@ def _collective_runs(densities, aspects, noise_variances):
 
 
 def full() -> dict:
-    """The paper's sizes and durations (about two hours on two cores)."""
+    """The paper's 3D sweep and fitted calibration; every collective run with three seeds, each
+    to 1200 t0 (26 s; R_L to 1000 t0, the Fig. 4 runs at the paper's drive to 1000 and 600 t0),
+    analysed from where the wall population has converged (at least 200 t0). About 60 min on
+    two cores."""
     return {
         "name": "full",
         "single_rod": {"gammas": [1.5, 1.75, 2.0, 2.25, 2.5, 2.75, 3.0, 3.25, 3.5, 3.75, 4.0, 4.25,
@@ -58,27 +80,26 @@ def full() -> dict:
         "calibration": {"source": "fit", "protocol": "free_friction", "bootstrap": 200,
                         "taus_s": [0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0],
                         "gammas": [2.0 + 0.25 * k for k in range(13)]},
-        "collective": {"t_end": 10000.0, "from_time": 2000.0, "output_interval": 5.0,
-                       "large_t_end": 6000.0, "large_from_time": 2000.0, "seed": 1,
-                       "checkpoint_interval": 100.0,
+        "collective": {"t_end": 1200.0, "large_t_end": 1000.0, "min_from_time": 200.0, "output_interval": 2.0,
+                       "seeds": [1, 2, 3], "checkpoint_interval": 100.0,
                        "runs": _collective_runs([0.1, 0.2, 0.3, 0.4, 0.5, 0.6], [1.1, 1.5, 2.0, 3.0, 4.0],
-                                                [0.0625, 0.16, 0.625])},
+                                                [0.0625, 0.16, 0.625], (1000.0, 600.0))},
         "blocks": 5,
     }
 
 
 def quick() -> dict:
-    """Smaller and shorter: 3D at three Gammas for 30 s, the shipped calibration, collective
-    runs to 1500 t0 analysed from 500 t0, density series up to area fraction 0.5."""
+    """Smaller and shorter: 3D at three Gammas for 30 s, the shipped calibration, one seed per
+    collective run to 1000 t0 (R_L to 800 t0; the Fig. 4 runs to 800 and 400 t0), density
+    series up to area fraction 0.5. Within 15 minutes on two cores."""
     plan = full()
     plan.update(name="quick", blocks=5)
     plan["single_rod"] = {"gammas": [2.0, 3.0, 4.0], "seeds": 4, "duration_s": 30.0, "pdf_gamma": 2.0}
     plan["calibration"].update(source="shipped", bootstrap=50)
-    plan["collective"] = {"t_end": 1500.0, "from_time": 500.0, "output_interval": 2.0,
-                          "large_t_end": 1500.0, "large_from_time": 500.0, "seed": 1,
-                          "checkpoint_interval": 100.0,
+    plan["collective"] = {"t_end": 1000.0, "large_t_end": 800.0, "min_from_time": 200.0, "output_interval": 2.0,
+                          "seeds": [1], "checkpoint_interval": 100.0,
                           "runs": _collective_runs([0.1, 0.2, 0.3, 0.4, 0.5], [1.1, 1.5, 2.0, 3.0, 4.0],
-                                                   [0.0625, 0.16, 0.625])}
+                                                   [0.0625, 0.16, 0.625], (800.0, 400.0))}
     return plan
 
 
@@ -115,8 +136,8 @@ def check(plan: dict) -> str | None:
         return f"unknown key(s) {', '.join(extra)}"
     tables = {"single_rod": ("gammas", "seeds", "duration_s", "pdf_gamma"),
               "calibration": ("source", "protocol", "bootstrap", "taus_s", "gammas"),
-              "collective": ("t_end", "from_time", "output_interval", "large_t_end", "large_from_time",
-                             "seed", "checkpoint_interval", "runs")}
+              "collective": ("t_end", "large_t_end", "min_from_time", "output_interval", "seeds",
+                             "checkpoint_interval", "runs")}
     for name, keys in tables.items():
         table = plan[name]
         if not isinstance(table, dict) or not set(keys) <= set(table):
@@ -135,7 +156,10 @@ def check(plan: dict) -> str | None:
         return "calibration.gammas must be among single_rod.gammas when the source is fit"
     if not (isinstance(plan["blocks"], int) and 2 <= plan["blocks"] <= 100):
         return "blocks must be a whole number in [2, 100]"
-    for key in ("t_end", "from_time", "output_interval", "large_t_end", "large_from_time", "checkpoint_interval"):
+    if not (isinstance(k["seeds"], list) and k["seeds"] and len(set(k["seeds"])) == len(k["seeds"])
+            and all(isinstance(x, int) and not isinstance(x, bool) and 0 <= x < 2 ** 31 for x in k["seeds"])):
+        return "collective.seeds must be a list of distinct whole numbers in [0, 2^31)"
+    for key in ("t_end", "large_t_end", "min_from_time", "output_interval", "checkpoint_interval"):
         if not number(k[key], 0 if "from" in key else 1e-6, 1e9):
             return f"collective.{key} must be a number of t0 in (0, 1e9]"
     if not (isinstance(k["runs"], list) and k["runs"] and all(isinstance(r, dict) and {"name", "roles", "gamma", "model"} <= set(r) for r in k["runs"])):
@@ -143,15 +167,10 @@ def check(plan: dict) -> str | None:
     return None
 
 
-def run_table(plan: dict, run: dict) -> dict:
-    """The [run] table of one collective run: times from the plan (the large system has its own)."""
+def run_table(plan: dict, run: dict, seed: int) -> dict:
+    """The [run] table of one collective run and seed: its own t_end if it names one, else the
+    plan's (the large system has its own)."""
     c = plan["collective"]
-    large = "large" in run["roles"]
-    return {"t_end": c["large_t_end"] if large else c["t_end"], "output_interval": c["output_interval"],
-            "checkpoint_interval": c["checkpoint_interval"], "seed": c["seed"]}
-
-
-def from_time(plan: dict, run: dict) -> float:
-    """Start (t0) of the analysed frames of one collective run."""
-    c = plan["collective"]
-    return c["large_from_time"] if "large" in run["roles"] else c["from_time"]
+    t_end = run.get("t_end", c["large_t_end"] if "large" in run["roles"] else c["t_end"])
+    return {"t_end": t_end, "output_interval": c["output_interval"],
+            "checkpoint_interval": c["checkpoint_interval"], "seed": seed}

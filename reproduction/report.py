@@ -7,6 +7,7 @@ from rods_common.files import write_text
 
 from . import figures
 from .claims import SERIES, area_fraction
+from .claims import verdict as claims_verdict
 from .pipeline import write_json
 
 
@@ -39,7 +40,8 @@ def make_figures(outdir, results, plan):
 
     r = results
     series = {role: [x["name"] for x in plan["collective"]["runs"] if role in x["roles"]]
-              for role in ("density", "aspect", "noise", "protocol")}
+              for role in ("density", "aspect", "noise", "protocol", "fig4")}
+    fig4 = sorted(series["fig4"], key=lambda n: r[n]["model"]["radius"])
     made = {
         "snapshots": figures.snapshots(path("fig2ab_snapshots"), [r["gamma2_n500"], r["gamma4_n500"]],
                                        [r"$\Gamma = 2$", r"$\Gamma = 4$"]),
@@ -58,8 +60,14 @@ def make_figures(outdir, results, plan):
                                               r"$\Gamma = 3$, $N = 900$, $R_S$"),
         "field_large": figures.velocity_field(path("fig4c_velocity_field_large"), r["gamma3_n5500_large"],
                                               r"$\Gamma = 3$, $N = 5500$, $R_L$"),
+        "field_paper_small": figures.velocity_field(path("fig4b_velocity_field_paper_drive"), r[fig4[0]],
+                                                    r"$F_0 = 1$, $\rho = 0.68$, $R_S$"),
+        "field_paper_large": figures.velocity_field(path("fig4c_velocity_field_paper_drive_large"), r[fig4[1]],
+                                                    r"$F_0 = 1$, $\rho = 0.68$, $R_L$"),
         "correlation": figures.correlations(path("fig4d_velocity_correlation"),
-                                            [r["gamma3_n900"], r["gamma3_n5500_large"]], [r"$R_S$", r"$R_L$"]),
+                                            [r["gamma3_n900"], r["gamma3_n5500_large"], r[fig4[0]], r[fig4[1]]],
+                                            [r"$\Gamma = 3$, $R_S$", r"$\Gamma = 3$, $R_L$",
+                                             r"$F_0 = 1$, $\rho = 0.68$, $R_S$", r"$F_0 = 1$, $\rho = 0.68$, $R_L$"]),
         "angle": figures.angle_distributions(path("fig4e_velocity_orientation"),
                                              [r["gamma3_n900"], r["gamma3_n5500_large"]], [r"$R_S$", r"$R_L$"]),
     }
@@ -73,26 +81,42 @@ def make_figures(outdir, results, plan):
 
 
 def _claims_table(claims):
-    lines = ["| claim | criterion | measured | ± | holds |", "|---|---|---|---|---|"]
+    lines = ["| claim | criterion | measured | ± | holds | first criterion: measured, holds |",
+             "|---|---|---|---|---|---|"]
     for c in claims:
+        first = (f"{_fmt(c['measured_v1'])}, {_fmt(c['holds_v1'])}" if "criterion_v1" in c else "unchanged")
+        holds = _fmt(c["holds"]) + (" (not stationary)" if c.get("stationary") is False else "")
         lines.append(f"| {c['claim']} | {c['criterion']} | {_fmt(c['measured'])} | {_fmt(c['uncertainty'], 2)} "
-                     f"| {_fmt(c['holds'])} |")
+                     f"| {holds} | {first} |")
+    return lines
+
+
+def _quotes(claims):
+    lines = []
+    for c in claims:
+        lines.append(f"* **{c['claim']}.** Paper: \"{c['quote']}\"")
+        if "criterion_v1" in c:
+            lines.append(f"  First criterion: {c['criterion_v1']}. Changed because {c['change']}.")
     return lines
 
 
 def _runs_table(results, plan):
-    lines = ["| run | N | R (d) | A_r | area fraction | F | V | friction | window (t0) | wall aggregation | Q "
-             "| slope of Delta n | C(r) length (d) | mean cos | mean speed (d/t0) |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| run | N | R (d) | A_r | area fraction | F | V | friction | seeds | windows (t0) | stationary "
+             "(wall, Q) | wall aggregation | wall fraction | Q | slope of Delta n | C(r) length, 0.25 s (d) "
+             "| C(r) length, 5 s (d) | swirl coherence | mean cos |",
+             "|" + "---|" * 19]
     for run in plan["collective"]["runs"]:
         m = results[run["name"]]
-        model, w = m["model"], m["window"]
+        model = m["model"]
+        windows = ", ".join(f"{w['from_time']:g}-{w['to_time']:g}" for w in m["windows"])
+        still = ", ".join(_fmt(m["stationary"][q]) for q in ("wall_fraction", "Q"))
         lines.append(
             f"| {run['name']} | {model['n_rods']} | {model['radius']:g} | {model['aspect_ratio']:g} "
             f"| {area_fraction(model):.3f} | {model['drive_mean']:.3g} | {model['drive_variance']:.3g} "
-            f"| {model['friction']:.3g} | {w['from_time']:g}-{w['to_time']:g} | {_pm(m['wall_aggregation'])} "
-            f"| {_pm(m['Q'])} | {_pm(m['fluctuation_slope'])} | {_pm(m['contact_decay_length'])} "
-            f"| {_pm(m['velocity_orientation_mean_cos'])} | {_fmt(m['mean_speed']['value'])} |")
+            f"| {model['friction']:.3g} | {m['seeds']} | {windows} | {still} | {_pm(m['wall_aggregation'])} "
+            f"| {_pm(m['wall_fraction'])} | {_pm(m['Q'])} | {_pm(m['fluctuation_slope'])} "
+            f"| {_pm(m['contact_decay_length_short'])} | {_pm(m['contact_decay_length'])} "
+            f"| {_pm(m['swirl_coherence'])} | {_pm(m['velocity_orientation_mean_cos'])} |")
     return lines
 
 
@@ -125,19 +149,22 @@ def write(outdir, plan, rows, single_rod_figures, calibrations, results, claims,
     write_json(os.path.join(outdir, "claims.json"), claims)
     figs = make_figures(outdir, results, plan)
     c = plan["collective"]
-    holds = sum(1 for x in claims if x["holds"])
+    holds, counted = claims_verdict(claims)
     img = lambda key, alt: f"![{alt}]({figs[key]})"   # noqa: E731
     text = [
         f"# Swarming and swirling of polar rods: reproduction ({plan['name']} plan)", "",
-        f"{holds} of {len(claims)} claims hold. Wall time {wall_seconds / 60:.1f} min. "
-        f"Collective runs to t = {c['t_end']:g} t0 (the large system to {c['large_t_end']:g} t0), analysed from "
-        f"t = {c['from_time']:g} t0 ({c['large_from_time']:g} t0), frames every {c['output_interval']:g} t0, "
-        f"errors are standard errors over {plan['blocks']} disjoint blocks of time (velocity measures: over "
-        "the blocks that hold whole 5 s displacements, none if fewer than two; the Delta n slope: its own "
-        "10-block jackknife); 'beyond error' = by more than two. "
+        f"**{holds} of {counted} claims hold** ({len(claims) - counted} extra check(s) not counted). Wall time "
+        f"{wall_seconds / 60:.1f} min. Collective runs: seeds {', '.join(map(str, c['seeds']))}, each to "
+        f"t = {c['t_end']:g} t0 (the large system to {c['large_t_end']:g} t0, runs that name their own end to "
+        f"it), frames every {c['output_interval']:g} t0, analysed from where the fraction of rods at the wall "
+        f"stops changing (at least {c['min_from_time']:g} t0). Errors: per seed, standard errors over "
+        f"{plan['blocks']} disjoint blocks of time (velocity measures: over the blocks that hold whole "
+        "displacements, none if fewer than two; the Delta n slope: its own 10-block jackknife); over seeds, "
+        "the larger of the propagated block errors and the seeds' scatter. 'Beyond error' = by more than two. "
+        "A claim on a run whose window halves differ beyond error is undecided. "
         "Units: d = 4.76 mm, t0 = 22.0 ms, force m g. Every number below is in `claims.json` and in "
         "`collective/<run>.json`.", "",
-        "## Claims", "", *_claims_table(claims), "",
+        "## Claims", "", *_claims_table(claims), "", "### What the paper says", "", *_quotes(claims), "",
         "## Single rod (Fig. 1)", "",
         f"3D sweep: Gamma {', '.join(f'{g:g}' for g in plan['single_rod']['gammas'])}, "
         f"{plan['single_rod']['seeds']} seeds x {plan['single_rod']['duration_s']:g} s.", "",
@@ -155,6 +182,8 @@ def write(outdir, plan, rows, single_rod_figures, calibrations, results, claims,
         img("fluctuations", "number fluctuations"), img("order", "Q against density and aspect ratio"), "",
         "## Velocity field, correlations and alignment (Fig. 4)", "",
         img("field_small", "velocity field R_S"), img("field_large", "velocity field R_L"), "",
+        img("field_paper_small", "velocity field, paper's drive, R_S"),
+        img("field_paper_large", "velocity field, paper's drive, R_L"), "",
         img("correlation", "C(r)"), img("angle", "angle distribution"), "",
         "## How aggregation depends on the drive", "",
         "Runs `fixed_friction_*` take the fixed-friction calibration; runs `paper_drive_*` hold the paper's "

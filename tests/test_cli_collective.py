@@ -111,10 +111,14 @@ def test_analyze_prints_every_measure(tmp_path, capsys):
     code, stdout, _ = _run(capsys, "analyze", str(out), "--json", "--tau", "5")
     assert code == 0
     res = json.loads(stdout)
-    for key in ("radial_density", "wall_aggregation", "number_fluctuations", "nearest_neighbour_order",
-                "velocity_field", "velocity_correlation", "velocity_orientation_angle"):
+    for key in ("wall_aggregation", "wall_fraction", "Q", "fluctuation_slope", "contact_decay_length",
+                "contact_decay_length_short", "velocity_orientation_mean_cos", "swirl_coherence", "halves"):
         assert key in res
-    assert res["input"]["tau"] == 5.0 and res["input"]["frames"] == 49   # frames from t = 6
+    for curve in ("rho", "number_fluctuations", "C", "C_short", "angle", "field", "wall_fraction"):
+        assert curve in res["curves"]
+    window = res["window"]
+    assert window["tau"] == 5.0 and window["start"] == "plateau"
+    assert window["frames"] == round((30.0 - window["from_time"]) / 0.5) + 1 and window["from_time"] <= 15.0
     code, _, err = _run(capsys, "analyze", str(out), "--tau", "1000")
     assert code == 2 and "tau=1000" in err
 
@@ -139,8 +143,8 @@ def test_analyze_gives_the_known_measures_of_a_known_configuration(tmp_path, cap
     code, stdout, _ = _run(capsys, "analyze", str(path), "--json", "--tau", "5", "--from-time", "0")
     assert code == 0
     res = json.loads(stdout)
-    assert res["nearest_neighbour_order"]["Q"] == pytest.approx(-1.0, abs=1e-12)
-    c = [v for v in res["velocity_correlation"]["C"] if v is not None]
+    assert res["Q"]["value"] == pytest.approx(-1.0, abs=1e-12)
+    c = [v for v in res["curves"]["C"]["C"] if v is not None]
     assert len(c) >= 3 and np.allclose(c, 1.0)
 
 

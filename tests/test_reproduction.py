@@ -30,14 +30,19 @@ def _measures(**values):
 
 
 def test_wall_claims_follow_their_stated_criteria():
-    r = _measures(gamma2_n500={"wall_aggregation": (10.0, 1.0)}, gamma4_n500={"wall_aggregation": (3.0, 0.5)},
+    r = _measures(gamma2_n500={"wall_aggregation": (10.0, 1.0)}, gamma4_n500={"wall_aggregation": (1.0, 0.2)},
                   **{"gamma2_n500_aspect1.1": {"wall_aggregation": (1.2, 0.1)}})
     assert claims.wall_aggregation_at_gamma2(r)["holds"]
     less = claims.less_aggregation_at_gamma4(r)
-    assert less["measured"] == pytest.approx(0.3)
-    assert less["uncertainty"] == pytest.approx(0.3 * math.hypot(0.1, 0.5 / 3.0))
-    assert less["holds"]
+    assert less["measured"] == pytest.approx(1.0) and less["uncertainty"] == pytest.approx(0.2)
+    assert less["holds"] and less["holds_v1"]
+    assert less["measured_v1"] == pytest.approx(0.1)
     assert claims.no_aggregation_of_short_rods(r)["holds"]
+    # a third of the aggregation at Gamma = 2 but still aggregated: the first criterion ("much
+    # less") held, the paper's "more or less uniform" does not
+    r["gamma4_n500"]["wall_aggregation"] = {"value": 3.0, "error": 0.5}
+    less = claims.less_aggregation_at_gamma4(r)
+    assert less["holds_v1"] and not less["holds"]
     r["gamma4_n500"]["wall_aggregation"] = {"value": 12.0, "error": 1.0}
     r["gamma2_n500_aspect1.1"]["wall_aggregation"] = {"value": 1.9, "error": 0.1}
     assert not claims.less_aggregation_at_gamma4(r)["holds"]
@@ -50,29 +55,29 @@ def test_a_missing_error_leaves_a_claim_undecided_and_a_zero_denominator_is_no_c
     r = _measures(gamma2_n500={"wall_aggregation": (50.0, None)}, gamma4_n500={"wall_aggregation": (0.0, 0.0)})
     assert claims.wall_aggregation_at_gamma2(r)["holds"] is None
     r["gamma2_n500"]["wall_aggregation"] = {"value": 0.0, "error": 0.0}
-    assert claims.less_aggregation_at_gamma4(r)["holds"] is None
-    r["gamma2_n500"]["wall_aggregation"] = {"value": 4.0, "error": 0.5}
     less = claims.less_aggregation_at_gamma4(r)
-    assert less["measured"] == 0.0 and less["uncertainty"] == 0.0 and less["holds"]
+    assert less["holds_v1"] is None and less["holds"] is False
+    r["gamma4_n500"]["wall_aggregation"] = {"value": 1.0, "error": None}
+    assert claims.less_aggregation_at_gamma4(r)["holds"] is None
 
 
-def test_velocity_blocks_hold_whole_displacements_in_disjoint_frames():
-    from reproduction.measure import velocity_blocks
-    frames, lag, stride = 1601, 45, 4
-    blocks = velocity_blocks(frames, lag, stride, 5)
-    assert len(blocks) == 5
-    starts = np.arange(0, frames - lag, stride)
-    spans = [(starts[b].min(), starts[b].max() + lag) for b in blocks]
-    assert all(hi < lo for (_, hi), (lo, _) in zip(spans[:-1], spans[1:]))
-    assert spans[-1][1] < frames and all(len(b) > 0 for b in blocks)
-    assert len(velocity_blocks(501, 113, 11, 5)) == 2
-    assert velocity_blocks(300, 113, 11, 5) == []
+def test_equal_area_claim_compares_the_bounded_wall_fraction():
+    runs = [{"name": "short", "roles": ["wall", "equal_area"]}]
+    r = _measures(short={"wall_fraction": (0.05, 0.01)}, gamma2_n500={"wall_fraction": (0.35, 0.02)})
+    c = claims.shorter_rods_cluster_less(r, runs)
+    assert c["holds"] and c["measured"] == pytest.approx(-0.30)
+    r["short"]["wall_fraction"] = {"value": 0.32, "error": 0.02}
+    assert not claims.shorter_rods_cluster_less(r, runs)["holds"]
 
 
 def test_fluctuation_claim_needs_the_slope_between_one_half_and_giant_beyond_error():
-    for slope, error, holds in ((0.58, 0.02, True), (0.55, 0.04, False), (0.88, 0.01, False), (0.7, 0.05, True)):
+    for slope, error, holds, holds_v1 in ((0.58, 0.02, True, True), (0.55, 0.04, False, False),
+                                          (0.88, 0.01, True, False), (0.97, 0.02, False, False),
+                                          (0.7, 0.05, True, True)):
         r = _measures(run={"fluctuation_slope": (slope, error)})
-        assert claims.fluctuations_above_sqrt_n(r, "run", "test")["holds"] is holds
+        c = claims.fluctuations_above_sqrt_n(r, "run", "test")
+        assert (c["holds"], c["holds_v1"]) == (holds, holds_v1) and not c["extra"]
+    assert claims.fluctuations_above_sqrt_n(r, "run", "test", extra=True)["extra"]
 
 
 def test_order_claim_uses_the_series_and_its_errors():
@@ -88,29 +93,111 @@ def test_order_claim_uses_the_series_and_its_errors():
 
 
 def test_swirl_angle_and_correlation_claims():
-    r = _measures(gamma3_n900={"contact_decay_length": (6.0, 0.5), "velocity_orientation_peak": (0.0, 0.09)},
-                  gamma3_n5500_large={"contact_decay_length": (9.0, 0.5)})
-    assert claims.swirls_larger_in_larger_system(r)["holds"]
+    r = _measures(small={"contact_decay_length": (6.0, 0.5), "contact_decay_length_short": (5.0, 0.5),
+                         "velocity_orientation_peak": (0.0, 0.09), "swirl_coherence": (0.5, 0.01)},
+                  large={"contact_decay_length": (9.0, 0.5), "contact_decay_length_short": (6.0, 0.4),
+                         "swirl_coherence": (0.6, 0.02)})
+    r["gamma3_n900"] = r["small"]
+    swirl = claims.swirls_larger_in_larger_system(r, "small", "large", "test")
+    assert swirl["holds"] and swirl["holds_v1"] and swirl["measured"] == pytest.approx(0.1)
     assert claims.angle_peaks_at_zero(r)["holds"]
-    corr = claims.correlation_decays_within_few_lengths(r)
-    assert corr["measured"] == pytest.approx(3.0) and corr["holds"]
-    r["gamma3_n900"]["contact_decay_length"] = {"value": 8.0, "error": 0.3}
-    r["gamma3_n900"]["velocity_orientation_peak"] = {"value": 0.18, "error": 0.09}
-    assert not claims.swirls_larger_in_larger_system(r)["holds"]
+    corr = claims.correlation_decays_within_few_lengths(r, ["small"], "test")
+    assert corr["measured"] == pytest.approx(2.5) and corr["holds"] and corr["measured_v1"] == pytest.approx(3.0)
+    both = claims.correlation_decays_within_few_lengths(r, ["small", "large"], "test")
+    assert both["measured"] == pytest.approx(3.0) and both["holds"] and not both["holds_v1"]
+    r["large"]["swirl_coherence"] = {"value": 0.51, "error": 0.02}
+    r["small"]["contact_decay_length_short"] = {"value": 8.0, "error": 0.3}
+    r["small"]["velocity_orientation_peak"] = {"value": 0.18, "error": 0.09}
+    swirl = claims.swirls_larger_in_larger_system(r, "small", "large", "test")
+    assert not swirl["holds"] and swirl["holds_v1"]
     assert not claims.angle_peaks_at_zero(r)["holds"]
-    assert not claims.correlation_decays_within_few_lengths(r)["holds"]
+    assert not claims.correlation_decays_within_few_lengths(r, ["small"], "test")["holds"]
+
+
+def test_a_claim_on_a_run_that_is_not_stationary_is_undecided():
+    r = _measures(gamma2_n500={"wall_aggregation": (10.0, 1.0)})
+    entry = claims._stationarity(claims.wall_aggregation_at_gamma2(r), r, ("wall_fraction",))
+    assert entry["holds"] and entry["stationary"] is None
+    r["gamma2_n500"]["stationary"] = {"wall_fraction": True, "Q": False}
+    entry = claims._stationarity(claims.wall_aggregation_at_gamma2(r), r, ("wall_fraction",))
+    assert entry["holds"] and entry["stationary"] is True
+    entry = claims._stationarity(claims.wall_aggregation_at_gamma2(r), r, ("wall_fraction", "Q"))
+    assert entry["holds"] is None and entry["stationary"] is False
+
+
+def _rod_rows():
+    return [{"gamma": g, "v_parallel_mm_s": 10.0 * g, "v_parallel_sem_mm_s": 0.5, "v_perpendicular_mm_s": 0.1,
+             "v_perpendicular_sem_mm_s": 0.2, "v_rms_mm_s": 20.0 * g, "v_rms_sem_mm_s": 1.0,
+             "cycles_between_impacts": 3.0, "impact_phase_spread": 0.5, "impacts_per_cycle_camera": 0.4,
+             "impact_phase_spread_camera": 0.5, "random_phase_spread_camera": 0.55}
+            for g in (1.5, 2.0, 3.0, 4.0)]
 
 
 def test_single_rod_claims():
-    rows = [{"gamma": g, "v_parallel_mm_s": 10.0 * g, "v_parallel_sem_mm_s": 0.5, "v_perpendicular_mm_s": 0.1,
-             "v_perpendicular_sem_mm_s": 0.2, "cycles_between_impacts": 3.0, "impact_phase_spread": 0.9}
-            for g in (2.0, 3.0, 4.0)]
+    rows = _rod_rows()
     drift = claims.single_rod_drift(rows)
-    assert drift["holds"] and drift["measured"] == pytest.approx(10.0)
-    assert claims.single_rod_sideways(rows)["holds"] and claims.single_rod_impacts(rows)["holds"]
+    assert drift["holds"] and drift["measured"] == pytest.approx(10.0) and drift["holds_v1"]
+    assert drift["rms_slope"] == pytest.approx(20.0)
+    impacts = claims.single_rod_impacts(rows)
+    assert claims.single_rod_sideways(rows)["holds"] and impacts["holds"]
+    assert impacts["measured"] == pytest.approx(2.5) and not impacts["holds_v1"]   # uniform spread 0.5 < 0.8
+    rows[2]["v_rms_mm_s"] = 1.0            # rms speed no longer grows: the paper's second half fails
+    rows[3]["v_rms_mm_s"] = 0.5
+    drift = claims.single_rod_drift(rows)
+    assert not drift["holds"] and drift["holds_v1"]
     rows[1]["v_perpendicular_mm_s"] = 1.0
-    rows[2]["cycles_between_impacts"] = rows[1]["cycles_between_impacts"] = 0.6
+    for r in rows:
+        r["impacts_per_cycle_camera"] = 1.5
     assert not claims.single_rod_sideways(rows)["holds"] and not claims.single_rod_impacts(rows)["holds"]
+    rows = _rod_rows()
+    for r in rows:
+        r["impact_phase_spread_camera"] = 0.3      # phase locked against random-phase impacts (0.55)
+    assert not claims.single_rod_impacts(rows)["holds"]
+
+
+def test_every_quote_is_the_paper_s_own_words():
+    text = " ".join(_reference_text().split())
+    for entry in _all_claims():
+        for part in entry["quote"].split(" [...] "):
+            assert " ".join(part.split()) in text, part
+
+
+def _reference_text():
+    """The reference paper's LaTeX (beside the project, or REFERENCE_TEX); skips if absent."""
+    import os
+    from pathlib import Path
+    candidates = [os.environ.get("REFERENCE_TEX"),
+                  Path(__file__).resolve().parents[2] / "shared" / "reference" / "swarming-and-swirling-polar-rods.tex"]
+    for path in candidates:
+        if path and Path(path).is_file():
+            return Path(path).read_text()
+    pytest.skip("the reference paper is not beside the project (set REFERENCE_TEX)")
+
+
+def _all_claims():
+    """Every claim once, from made-up measures of every run of the quick plan."""
+    plan = plans.quick()
+    keys = ("wall_aggregation", "wall_fraction", "Q", "fluctuation_slope", "contact_decay_length",
+            "contact_decay_length_short", "velocity_orientation_peak", "swirl_coherence")
+    results = {run["name"]: {**{k: {"value": 1.0, "error": 0.1} for k in keys},
+                             "model": {"n_rods": 100 + k, "aspect_ratio": run["model"]["aspect_ratio"],
+                                       "radius": run["model"]["radius"]}}
+               for k, run in enumerate(plan["collective"]["runs"])}
+    return claims.evaluate(results, _rod_rows(), plan)
+
+
+def test_claims_have_the_current_schema_and_the_verdict_skips_extras():
+    found = _all_claims()
+    assert len(found) == 16
+    for c in found:
+        assert set(c) >= {"claim", "quote", "criterion", "measured", "uncertainty", "holds", "runs", "extra",
+                          "stationary"}
+        if "criterion_v1" in c:
+            assert set(c) >= {"holds_v1", "measured_v1", "change"}
+    extras = [c for c in found if c["extra"]]
+    assert len(extras) == 1 and "R_S" in extras[0]["claim"]
+    holds, counted = claims.verdict(found)
+    assert counted == 15 and holds == sum(1 for c in found if c["holds"] and not c["extra"])
 
 
 @pytest.fixture(scope="module")
@@ -126,7 +213,7 @@ def tiny(tmp_path_factory):
 def test_tiny_plan_runs_every_step_and_writes_report_and_claims(tiny):
     out, plan, found = tiny
     stored = json.loads((out / "claims.json").read_text())
-    assert stored == found and len(found) == 13
+    assert stored == found and len(found) == 16
     for c in found:
         assert set(c) >= {"claim", "measured", "uncertainty", "holds"}
         assert c["holds"] in (True, False, None)
@@ -138,7 +225,11 @@ def test_tiny_plan_runs_every_step_and_writes_report_and_claims(tiny):
     assert len(images) >= 12 and all((out / p).stat().st_size > 1000 for p in images)
     for run in plan["collective"]["runs"]:
         m = json.loads((out / "collective" / f"{run['name']}.json").read_text())
-        assert m["model"]["n_rods"] >= 1 and m["window"]["from_time"] >= 10.0
+        assert m["model"]["n_rods"] >= 1 and m["window"]["from_time"] >= 10.0 and m["seeds"] == 2
+        assert [w["from_time"] >= 10.0 for w in m["windows"]] == [True, True]
+        seeds = [json.loads((out / "collective" / f"{run['name']}_seed{k}.json").read_text()) for k in (1, 2)]
+        assert m["Q"]["value"] == pytest.approx(np.mean([x["Q"]["value"] for x in seeds]))
+        assert seeds[0]["configuration"]["run"]["seed"] == 1 and seeds[1]["configuration"]["run"]["seed"] == 2
     main_cal = json.loads((out / "calibration.json").read_text())
     fixed = json.loads((out / "calibration_fixed_friction.json").read_text())
     assert fixed["fitted"] == ["F", "V"] and fixed["fixed"]["gamma_friction"] == 5.0
@@ -166,8 +257,8 @@ def test_collective_runs_take_the_drive_of_their_calibration(tiny):
     for run in plan["collective"]["runs"]:
         result = json.loads((out / "collective" / f"{run['name']}.json").read_text())
         model = result["model"]
-        if "noise" in run["roles"]:
-            assert (model["drive_mean"], model["friction"]) == (0.25, 5.0)
+        if "drive_mean" in run["model"]:
+            assert (model["drive_mean"], model["friction"]) == (run["model"]["drive_mean"], 5.0)
         else:
             calib = result["configuration"]["calibration"]
             aspect = run["model"].get("aspect_ratio", 2.0)
@@ -226,12 +317,12 @@ def test_cli_plan_and_quick_exclude_each_other(tmp_path, capsys):
 
 
 def test_block_error_is_the_spread_of_block_values_and_none_with_a_gap():
-    from reproduction.measure import _value_and_error
+    from reduced2d.analysis.measure import value_and_error
     blocks = np.array_split(np.arange(10), 5)
     values = np.arange(10.0)
-    out = _value_and_error(lambda i: values[i].mean(), np.arange(10), blocks)
+    out = value_and_error(lambda i: values[i].mean(), np.arange(10), blocks)
     means = [values[b].mean() for b in blocks]
     assert out["value"] == 4.5 and out["error"] == pytest.approx(np.std(means, ddof=1) / np.sqrt(5))
     values[3] = np.inf
-    assert np.isnan(_value_and_error(lambda i: values[i].mean(), np.arange(10), blocks)["error"])
-    assert np.isnan(_value_and_error(lambda i: 1.0, np.arange(10), blocks[:1])["error"])
+    assert np.isnan(value_and_error(lambda i: values[i].mean(), np.arange(10), blocks)["error"])
+    assert np.isnan(value_and_error(lambda i: 1.0, np.arange(10), blocks[:1])["error"])

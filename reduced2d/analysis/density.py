@@ -17,16 +17,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..shape import rod_area  # noqa: F401  (re-exported)
 from ._validation import (Computable, frames_of_points, increasing_edges, matching_angles,
                           point, positive)
 
 METHODS = ("exact", "centre")
 _POINTS_PER_CHUNK = 2_000_000
-
-
-def rod_area(aspect_ratio):
-    """Area of a 2D spherocylinder of diameter 1 and total length ``aspect_ratio`` (units d^2)."""
-    return (aspect_ratio - 1.0) + np.pi / 4.0
 
 
 def rod_sample_points(aspect_ratio, resolution):
@@ -136,11 +132,13 @@ class RadialDensity(Computable):
 
 @dataclass(frozen=True)
 class WallAggregationResult:
-    """``ratio`` = ``rho_wall`` / ``rho_centre`` (inf if the centre region is empty)."""
+    """``ratio`` = ``rho_wall`` / ``rho_centre`` (inf if the centre region is empty);
+    ``block_ratios`` the ratio per block of frames (None unless blocks were given)."""
 
     rho_wall: float
     rho_centre: float
     ratio: float
+    block_ratios: np.ndarray | None
 
 
 class WallAggregation(Computable):
@@ -156,8 +154,10 @@ class WallAggregation(Computable):
         self.method = _check_method(method)
         self.resolution = positive(resolution, "resolution")
 
-    def compute(self, positions, theta, radius, aspect_ratio, center=(0.0, 0.0)):
-        """Arguments as for :meth:`RadialDensity.compute`."""
+    def compute(self, positions, theta, radius, aspect_ratio, center=(0.0, 0.0), blocks=None):
+        """Arguments as for :meth:`RadialDensity.compute`. With ``blocks`` (a list of frame index
+        arrays) the ratio of each block is kept as :attr:`block_ratios` (each frame's areas are
+        computed once; the blocks should cover the frames)."""
         pos, theta, radius, aspect_ratio, center = _check_rods(positions, theta, radius,
                                                                aspect_ratio, self.method, center)
         width = aspect_ratio if self.wall_width is None else self.wall_width
@@ -165,14 +165,56 @@ class WallAggregation(Computable):
         if not r_in <= r_wall:
             raise ValueError(f"inner * radius ({r_in}) must not exceed radius - wall_width ({r_wall})")
         edges = np.array([0.0, r_in, r_wall, radius]) if r_in < r_wall else np.array([0.0, r_in, radius])
-        areas = annulus_areas(pos, theta, edges, aspect_ratio, self.method, self.resolution, center)
-        rho_centre = areas[0] / (len(pos) * np.pi * r_in ** 2)
-        rho_wall = areas[-1] / (len(pos) * np.pi * (radius ** 2 - r_wall ** 2))
-        with np.errstate(divide="ignore", invalid="ignore"):
-            ratio = float(np.divide(rho_wall, rho_centre))
-        self._result = WallAggregationResult(float(rho_wall), float(rho_centre), ratio)
+        parts = [np.arange(len(pos))] if blocks is None else list(blocks)
+        areas = [annulus_areas(pos[b], theta[b], edges, aspect_ratio, self.method, self.resolution, center)
+                 for b in parts]
+
+        def densities(area, frames):
+            rho_centre = area[0] / (frames * np.pi * r_in ** 2)
+            rho_wall = area[-1] / (frames * np.pi * (radius ** 2 - r_wall ** 2))
+            with np.errstate(divide="ignore", invalid="ignore"):
+                return float(rho_wall), float(rho_centre), float(np.divide(rho_wall, rho_centre))
+        whole = densities(np.sum(areas, axis=0), sum(len(b) for b in parts))
+        ratios = None if blocks is None else np.array([densities(a, len(b))[2] for a, b in zip(areas, parts)])
+        self._result = WallAggregationResult(*whole, ratios)
         return self
 
     rho_wall = property(lambda self: self._get("rho_wall"), doc="Area fraction in the wall annulus.")
     rho_centre = property(lambda self: self._get("rho_centre"), doc="Area fraction for r < inner R.")
     ratio = property(lambda self: self._get("ratio"), doc="rho_wall / rho_centre (dimensionless).")
+    block_ratios = property(lambda self: self._get("block_ratios"),
+                            doc="rho_wall / rho_centre per block of frames, or None.")
+
+
+@dataclass(frozen=True)
+class WallFractionResult:
+    """``per_frame`` (frames,) fraction of rods at the wall and its mean ``fraction``."""
+
+    per_frame: np.ndarray
+    fraction: float
+
+
+class WallFraction(Computable):
+    """Fraction of the rods that reach within ``band`` (d, default 1) of the wall: a rod counts
+    when the farthest point of its outline (an axis end plus d/2) is at r >= R - band.
+
+    Bounded (0 to 1) where the wall/centre ratio diverges as the centre empties, and the same
+    band for every aspect ratio, so rods of different lengths compare at equal area fraction.
+    """
+
+    def __init__(self, band=1.0):
+        self.band = positive(band, "band")
+
+    def compute(self, positions, theta, radius, aspect_ratio, center=(0.0, 0.0)):
+        """Arguments as for :meth:`RadialDensity.compute` (theta required)."""
+        pos, theta, radius, aspect_ratio, center = _check_rods(positions, theta, radius, aspect_ratio,
+                                                               "exact", center)
+        half = 0.5 * (aspect_ratio - 1.0) * np.stack([np.cos(theta), np.sin(theta)], axis=-1)
+        rel = pos - center
+        reach = np.maximum(np.linalg.norm(rel + half, axis=-1), np.linalg.norm(rel - half, axis=-1)) + 0.5
+        per_frame = np.mean(reach >= radius - self.band, axis=1)
+        self._result = WallFractionResult(per_frame, float(per_frame.mean()))
+        return self
+
+    per_frame = property(lambda self: self._get("per_frame"), doc="Fraction at the wall per frame (frames,).")
+    fraction = property(lambda self: self._get("fraction"), doc="Mean fraction at the wall (0 to 1).")

@@ -124,3 +124,30 @@ class BoxVelocityField(Computable):
                          doc="Vorticity (frames, n, n) per unit of frame_interval; NaN where undefined.")
     enstrophy = property(lambda self: self._get("enstrophy"),
                          doc="<omega^2>/2 over boxes with defined vorticity and frames (nan if none).")
+
+
+#: Inner disk (in R) in which the box coherence is measured, as the paper's number counts.
+COHERENCE_WITHIN = 0.7
+
+
+def box_coherence(positions, velocities, radius, box=2.0, within=COHERENCE_WITHIN, min_count=2,
+                  center=(0.0, 0.0)):
+    """Mean over boxes of side ``box`` (d) centred within ``within`` R of the centre, holding at
+    least ``min_count`` rods, and over frames, of |sum of v| / sum of |v| (dimensionless, 0 to
+    1: 1 when the rods of a box move together, about 1/sqrt(n) for n independent ones).
+    positions, velocities (frames, N, 2) as for :class:`BoxVelocityField`; nan if no box counts."""
+    pos = frames_of_points(positions, "positions")
+    vel = matching_vectors(velocities, pos.shape, "velocities")
+    radius, box = positive(radius, "radius"), positive(box, "box")
+    min_count = positive_int(min_count, "min_count")
+    center = point(center, "center")
+    n_boxes = int(np.ceil(2.0 * radius / box))
+    mean_v, counts = box_means(pos, vel, box, n_boxes, center)
+    mean_speed = box_means(pos, np.linalg.norm(vel, axis=-1, keepdims=True).repeat(2, axis=-1), box, n_boxes,
+                           center)[0][..., 0]
+    centres = (np.arange(n_boxes) + 0.5 - n_boxes / 2.0) * box
+    inside = np.hypot(*np.meshgrid(centres, centres, indexing="ij")) < within * radius
+    use = (counts >= min_count) & inside[None] & (mean_speed > 0)
+    if not use.any():
+        return float("nan")
+    return float(np.mean(np.linalg.norm(mean_v[use], axis=-1) / mean_speed[use]))

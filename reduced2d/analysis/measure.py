@@ -1,0 +1,242 @@
+"""One measurement of a collective trajectory: every measure of the paper, with its error.
+
+:func:`measure` is the one routine behind ``rods-collective analyze``, sweeps, the figures
+and ``rods-reproduce``. It returns a JSON-able dict (schema :data:`SCHEMA`):
+
+``window``
+    ``from_time``, ``to_time`` (t0), ``start`` ("given"; "plateau": where the fraction of
+    rods at the wall stops changing, see :func:`reduced2d.window.plateau_start`; "earliest":
+    the earliest start allowed, later than the plateau), ``frames``,
+    ``tau`` and ``short_tau`` (t0, the two velocity lags), ``blocks``, ``velocity_blocks``.
+scalars, each ``{"value", "error"}``
+    ``wall_aggregation`` (area fraction in the outer band one rod length wide over that inside
+    R/2), ``rho_wall``, ``rho_centre``, ``wall_fraction`` (fraction of rods within 1 d of the
+    wall, bounded), ``Q``, ``fluctuation_slope`` (Delta n against n in r < 0.7 R),
+    ``contact_decay_length`` and ``decay_length`` of C(r) from velocities over ``tau`` (d),
+    ``contact_decay_length_short`` from velocities over ``short_tau``,
+    ``velocity_orientation_mean_cos``, ``velocity_orientation_peak`` (rad; error half a bin),
+    ``swirl_coherence`` (:func:`box_coherence` of the ``tau`` field in r < 0.7 R),
+    ``swirl_enstrophy`` (enstrophy of the box field over <|v_box|^2> / box^2), ``mean_speed``
+    (d / t0 over ``tau``).
+``halves``
+    ``wall_fraction`` and ``Q`` on the first and the second half of the window, each
+    ``{"value", "error"}``: a run whose halves differ beyond error is not stationary.
+``curves``
+    ``rho`` (r/R, rho), ``number_fluctuations`` (n, Delta n, fitted mask, intercept), ``C`` and
+    ``C_short`` (r, C), ``angle`` (phi, pdf), ``field`` (box centres, the last ``tau`` field
+    and its vorticity), ``wall_fraction`` (time, fraction per frame over the whole run).
+
+Errors: each scalar is computed on the whole window (the value) and on ``blocks`` disjoint
+contiguous blocks of its frames; the error is the standard deviation of the block values over
+sqrt(blocks). A velocity measure of a block uses only the displacements that start and end
+inside it, so it has at most frames // (2 lag) blocks. An error is None with fewer than two
+blocks or when a block value is not finite (an empty centre), so that nothing passes "beyond
+error" on a partial estimate. The number-fluctuation slope has its own block jackknife.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..shape import PAPER_T0_S
+from ..window import analysis_window, plateau_start
+from .alignment import VelocityOrientationAngle
+from .correlation import contact_decay_length, decay_length, pair_sums
+from .density import RadialDensity, WallAggregation, WallFraction
+from .fluctuations import REFERENCE_SLOPES, NumberFluctuations
+from .order import NearestNeighbourOrder
+from .velocity import BoxVelocityField, box_coherence, displacement_velocities
+
+SCHEMA = 2
+#: Lag of the short-time velocities of C(r): a rod's own velocity, 0.25 s of the paper's rod.
+SHORT_TAU_T0 = 0.25 / PAPER_T0_S
+#: Start frames of the velocity analyses are taken this many per lag (displacements over one
+#: lag overlap strongly, so more add little but cost time).
+STARTS_PER_LAG = 10
+#: At most this many start frames for the short-lag velocities (evenly spread over the window).
+MAX_SHORT_STARTS = 40
+#: C(r) is binned to this separation (d); beyond it the correlation length reads as missing.
+CORRELATION_RANGE = 30.0
+#: The same for the short-lag C(r), which decays within a few rod lengths.
+SHORT_CORRELATION_RANGE = 15.0
+#: Quantities whose two halves decide whether a run is stationary.
+HALVES = ("wall_fraction", "Q")
+
+
+def jsonable(value):
+    """Numbers and arrays as plain floats and (nested) lists, with None for nan, inf and None."""
+    if value is None:
+        return None
+    if isinstance(value, dict):
+        return {k: jsonable(v) for k, v in value.items()}
+    if isinstance(value, str):
+        return value
+    if isinstance(value, (list, tuple)) or np.ndim(value) > 0:
+        return [jsonable(v) for v in (value if isinstance(value, (list, tuple)) else np.asarray(value).tolist())]
+    value = float(value)
+    return value if math.isfinite(value) else None
+
+
+def value_and_error(compute, everything, blocks):
+    """compute(index array) -> float on ``everything`` and on each index array of ``blocks``:
+    {"value", "error"}, the error nan with fewer than two blocks or a non-finite block value."""
+    return {"value": compute(everything), "error": block_error([compute(b) for b in blocks])}
+
+
+def block_error(values) -> float:
+    """Standard error of a mean from per-block values: their standard deviation over
+    sqrt(blocks); nan with fewer than two blocks or a non-finite value."""
+    parts = np.array([] if values is None else values, float)
+    return (float(parts.std(ddof=1) / np.sqrt(parts.size))
+            if parts.size > 1 and np.all(np.isfinite(parts)) else np.nan)
+
+
+def velocity_blocks(frames, lag, starts, blocks):
+    """Indices into ``starts`` (start frames of displacements over ``lag`` frames), one array per
+    disjoint block of frames holding the displacements that start and end inside it;
+    min(blocks, frames // (2 lag)) blocks (none if below two)."""
+    n = min(blocks, frames // (2 * lag))
+    if n < 2:
+        return []
+    edges = np.linspace(0, frames, n + 1).astype(int)
+    return [np.flatnonzero((starts >= a) & (starts + lag < b)) for a, b in zip(edges[:-1], edges[1:])]
+
+
+def _velocities(pos, th, lag, interval, starts):
+    """Displacement velocities over ``lag`` frames from the given start frames."""
+    disp = displacement_velocities(pos, lag, interval, th)
+    return disp.positions[starts], disp.velocities[starts], disp.theta[starts]
+
+
+def measure(positions, theta, times, radius, aspect_ratio, from_time=None, tau=None, blocks=5, box=2.0,
+            short_tau=SHORT_TAU_T0, earliest=None):
+    """All measures (see the module docstring) of frames positions (F, N, 2) in d, theta (F, N)
+    rad at ``times`` (F,) in t0, in a container of radius R (d) of rods of aspect ratio A_r.
+    The window starts at ``from_time`` (t0), or if None where the wall population stops
+    changing but not before ``earliest`` (t0); velocities over ``tau`` (t0; the paper's 5 s or half the window, see
+    :func:`reduced2d.window.analysis_window`) and ``short_tau``; boxes of side ``box`` (d)."""
+    times = np.asarray(times, float)
+    wall_series = WallFraction().compute(positions, theta, radius, aspect_ratio).per_frame
+    start = "given"
+    if from_time is None:
+        from_time, start = plateau_start(times, wall_series), "plateau"
+        if earliest is not None and earliest > from_time:
+            from_time, start = float(earliest), "earliest"
+    keep, lag, interval = analysis_window(times, from_time, tau)
+    pos, th = np.asarray(positions, float)[keep], np.asarray(theta, float)[keep]
+    frames = len(pos)
+    short_lag = min(max(1, int(round(short_tau / interval))), frames - 1)
+    frame_blocks = np.array_split(np.arange(frames), blocks) if frames >= 2 * blocks else []
+    everything = np.arange(frames)
+
+    starts = np.arange(0, frames - lag, max(1, lag // STARTS_PER_LAG))
+    dpos, dvel, dth = _velocities(pos, th, lag, interval, starts)
+    vblocks = velocity_blocks(frames, lag, starts, blocks)
+    every_start = np.arange(len(starts))
+    short_starts = np.unique(np.linspace(0, frames - short_lag - 1, MAX_SHORT_STARTS).astype(int))
+    spos, svel, _ = _velocities(pos, th, short_lag, interval, short_starts)
+    sblocks = velocity_blocks(frames, short_lag, short_starts, blocks)
+
+    def fraction(idx):
+        return float(wall_series[keep][idx].mean())
+
+    def order(idx):
+        return NearestNeighbourOrder().compute(pos[idx], th[idx]).Q
+
+    edges = np.arange(0.0, CORRELATION_RANGE + 1.0)
+    centres = 0.5 * (edges[1:] + edges[:-1])
+    sums = np.array([pair_sums(p[None], v[None], edges) for p, v in zip(dpos, dvel)])
+    short_sums = np.array([pair_sums(p[None], v[None], edges[edges <= SHORT_CORRELATION_RANGE])
+                           for p, v in zip(spos, svel)])
+
+    def correlation(per_start, idx):
+        """C(r) per bin over the start frames ``idx`` from the per-start pair sums."""
+        dot, mag = per_start[idx, 0].sum(axis=0), per_start[idx, 1].sum(axis=0)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return np.where(mag > 0, dot / mag, np.nan)
+
+    def contact_length(per_start, idx):
+        c = correlation(per_start, idx)
+        return contact_decay_length(centres[:c.size], c)
+
+    def alignment(idx):
+        return VelocityOrientationAngle(box).compute(dpos[idx], dvel[idx], dth[idx], radius)
+
+    def swirl(idx):
+        field = BoxVelocityField(box).compute(dpos[idx], dvel[idx], radius)
+        speed2 = np.nanmean(np.sum(field.velocity ** 2, axis=-1))
+        return field.enstrophy * box ** 2 / speed2
+
+    def halves(compute):
+        out = []
+        for half in np.array_split(everything, 2):
+            parts = np.array_split(half, blocks) if len(half) >= 2 * blocks else []
+            out.append(value_and_error(compute, half, parts))
+        return out
+
+    wall_box = WallAggregation().compute(pos, th, radius, aspect_ratio, blocks=frame_blocks or None)
+    density = RadialDensity().compute(pos, th, radius, aspect_ratio)
+    corr, corr_short = correlation(sums, every_start), correlation(short_sums, np.arange(len(short_starts)))
+    angle = alignment(every_start)
+    field = BoxVelocityField(box).compute(dpos[-1:], dvel[-1:], radius)
+    fluct = NumberFluctuations()
+    fluctuations = fluct.compute(pos, radius) if frames >= 2 * fluct.n_blocks else None
+    speed = np.hypot(dvel[..., 0], dvel[..., 1])
+    result = {
+        "schema": SCHEMA,
+        "window": {"from_time": float(times[keep][0]), "to_time": float(times[keep][-1]), "start": start,
+                   "frames": frames, "tau": lag * interval, "short_tau": short_lag * interval,
+                   "blocks": blocks, "velocity_blocks": len(vblocks)},
+        "wall_aggregation": {"value": wall_box.ratio, "error": block_error(wall_box.block_ratios)},
+        "rho_wall": {"value": wall_box.rho_wall, "error": np.nan},
+        "rho_centre": {"value": wall_box.rho_centre, "error": np.nan},
+        "wall_fraction": value_and_error(fraction, everything, frame_blocks),
+        "Q": value_and_error(order, everything, frame_blocks),
+        "fluctuation_slope": {"value": fluct.slope if fluctuations else np.nan,
+                              "error": fluct.slope_error if fluctuations else np.nan},
+        "contact_decay_length": value_and_error(lambda i: contact_length(sums, i), every_start, vblocks),
+        "decay_length": {"value": decay_length(centres, corr), "error": np.nan},
+        "contact_decay_length_short": value_and_error(lambda i: contact_length(short_sums, i),
+                                                      np.arange(len(short_starts)), sblocks),
+        "velocity_orientation_mean_cos": value_and_error(lambda i: alignment(i).mean_cos, every_start, vblocks),
+        "velocity_orientation_peak": {"value": angle.peak, "error": 0.5 * (angle.edges[1] - angle.edges[0])},
+        "swirl_coherence": value_and_error(lambda i: box_coherence(dpos[i], dvel[i], radius, box),
+                                           every_start, vblocks),
+        "swirl_enstrophy": value_and_error(swirl, every_start, vblocks),
+        "mean_speed": {"value": float(speed.mean()), "error": np.nan},
+        "halves": {"wall_fraction": halves(fraction), "Q": halves(order)},
+        "curves": {
+            "rho": {"r_over_R": density.centres, "rho": density.rho},
+            "number_fluctuations": None if not fluctuations else {
+                "r_over_R": fluct.radii, "n": fluct.mean, "delta_n": fluct.std,
+                "fitted": fluct.fitted.astype(float), "intercept": fluct.intercept,
+                "reference_slopes": REFERENCE_SLOPES},
+            "C": {"r": centres, "C": corr},
+            "C_short": {"r": centres[:corr_short.size], "C": corr_short},
+            "angle": {"phi": angle.centres, "pdf": angle.pdf},
+            "field": {"centres": field.centres, "velocity": field.velocity[0], "vorticity": field.vorticity[0]},
+            "wall_fraction": {"time": times, "fraction": wall_series},
+        },
+    }
+    return jsonable(result)
+
+
+def halves_differ(halves) -> bool | None:
+    """Whether two halves ({"value", "error"} each) differ by more than twice their combined
+    error; None if a value or an error is missing."""
+    (a, b) = halves
+    if any(x is None for x in (a["value"], a["error"], b["value"], b["error"])):
+        return None
+    return bool(abs(a["value"] - b["value"]) > 2.0 * np.hypot(a["error"], b["error"]))
+
+
+def measure_file(path, from_time=None, tau=None, blocks=5, earliest=None):
+    """:func:`measure` of a reduced2d trajectory file, with its model parameters under "model"."""
+    from ..trajectory import read
+    data = read(path)
+    model = data["config"]["model"]
+    out = measure(data["position"], data["angle"], data["time"], model["radius"], model["aspect_ratio"],
+                  from_time, tau, blocks, earliest=earliest)
+    out["model"] = model
+    return out

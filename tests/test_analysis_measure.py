@@ -1,0 +1,164 @@
+"""The one measurement of a trajectory, and the pieces it adds: the plateau start, the bounded
+wall fraction, the box coherence, the window halves; and the combination over seeds."""
+import json
+import math
+
+import numpy as np
+import pytest
+
+from reduced2d.analysis import (NearestNeighbourOrder, VelocityCorrelation, WallAggregation, WallFraction,
+                                box_coherence, measure)
+from reduced2d.analysis.measure import halves_differ, jsonable, velocity_blocks
+from reduced2d.window import plateau_start
+from reproduction.seeds import combine, combine_scalar
+
+
+def swimmers(frames, rng, n=300, radius=20.0):
+    """Rods moving along their axes (toward the light end) with slowly diffusing headings."""
+    r, phi = (radius - 2) * np.sqrt(rng.random(n)), rng.uniform(0, 2 * np.pi, n)
+    theta = rng.uniform(-np.pi, np.pi, n) + np.cumsum(rng.normal(0, 0.05, (frames, n)), axis=0)
+    step = 0.05 * np.stack([np.cos(theta), np.sin(theta)], axis=-1)
+    return np.column_stack([r * np.cos(phi), r * np.sin(phi)]) + np.cumsum(step, axis=0), theta
+
+
+def test_measure_is_strict_json_and_agrees_with_the_single_analyses():
+    pos, theta = swimmers(60, np.random.default_rng(0))
+    times = 0.1 * np.arange(60)
+    out = measure(pos, theta, times, 20.0, 2.0, from_time=0.0, tau=0.5, short_tau=0.2)
+    json.dumps(out, allow_nan=False)
+    assert out["window"] == {"from_time": 0.0, "to_time": pytest.approx(5.9), "start": "given", "frames": 60,
+                             "tau": pytest.approx(0.5), "short_tau": pytest.approx(0.2), "blocks": 5,
+                             "velocity_blocks": 5}
+    assert out["Q"]["value"] == pytest.approx(NearestNeighbourOrder().compute(pos, theta).Q)
+    assert out["wall_aggregation"]["value"] == pytest.approx(WallAggregation().compute(pos, theta, 20.0, 2.0).ratio)
+    blocks = np.array_split(np.arange(60), 5)
+    ratios = [WallAggregation().compute(pos[b], theta[b], 20.0, 2.0).ratio for b in blocks]
+    assert out["wall_aggregation"]["error"] == pytest.approx(np.std(ratios, ddof=1) / np.sqrt(5))
+    assert out["wall_fraction"]["value"] == pytest.approx(WallFraction().compute(pos, theta, 20.0, 2.0).fraction)
+    starts = np.arange(0, 55, 1)
+    v = (pos[starts + 5] - pos[starts]) / 0.5
+    c = VelocityCorrelation(np.arange(0.0, 31.0)).compute(0.5 * (pos[starts + 5] + pos[starts]), v)
+    np.testing.assert_allclose(np.array(out["curves"]["C"]["C"], dtype=float), c.C)
+    assert out["decay_length"]["value"] == pytest.approx(c.decay_length)
+    assert out["velocity_orientation_peak"]["value"] == pytest.approx(0.0, abs=1e-12)
+    assert out["velocity_orientation_mean_cos"]["value"] > 0.9
+    assert out["curves"]["number_fluctuations"]["reference_slopes"] == {"sqrt_n": 0.5, "toner_tu": 7 / 12}
+    assert len(out["curves"]["wall_fraction"]["time"]) == 60
+    for q in ("wall_fraction", "Q"):
+        assert len(out["halves"][q]) == 2 and all(h["error"] is not None for h in out["halves"][q])
+
+
+def test_a_short_trajectory_has_no_fluctuation_slope_and_no_errors():
+    pos, theta = swimmers(8, np.random.default_rng(1))
+    out = measure(pos, theta, np.arange(8.0), 20.0, 2.0, from_time=0.0, tau=2.0)
+    assert out["curves"]["number_fluctuations"] is None and out["fluctuation_slope"]["value"] is None
+    assert out["Q"]["error"] is None and out["Q"]["value"] is not None
+
+
+def test_the_default_window_starts_after_the_wall_population_converges():
+    rng = np.random.default_rng(2)
+    frames, n, radius = 400, 200, 15.0
+    times = np.arange(frames, dtype=float)
+    # rods move out to the wall over the first 100 t0 and stay
+    r0 = 10.0 * np.sqrt(rng.random(n))
+    r = r0[None] + (radius - 1.0 - r0[None]) * np.clip(times[:, None] / 100.0, 0, 1)
+    phi = rng.uniform(0, 2 * np.pi, n)
+    pos = np.stack([r * np.cos(phi), r * np.sin(phi)], axis=-1) + rng.normal(0, 0.05, (frames, n, 2))
+    theta = np.broadcast_to(phi, (frames, n)) + np.pi / 2          # tangential, touching the wall
+    out = measure(pos, theta, times, radius, 2.0, tau=20.0)
+    assert out["window"]["start"] == "plateau" and 90.0 <= out["window"]["from_time"] <= 140.0
+    later = measure(pos, theta, times, radius, 2.0, tau=20.0, earliest=150.0)
+    assert later["window"]["start"] == "earliest" and later["window"]["from_time"] == 150.0
+
+
+def test_plateau_start_finds_the_end_of_a_relaxation_and_never_passes_the_middle():
+    rng = np.random.default_rng(3)
+    t = np.arange(2000.0)
+    noise = np.convolve(rng.normal(0, 0.02, 2100), np.ones(50) / 50, mode="valid")[:2000]   # correlated
+    start = plateau_start(t, 0.4 * (1 - np.exp(-t / 100.0)) + noise)
+    assert 250.0 <= start <= 700.0
+    assert plateau_start(t, rng.normal(0, 1, 2000)) <= 200.0
+    # a steady climb has no plateau: the start is never past the middle, and it is the window
+    # halves (test_halves_differ...) that then mark the run as not stationary
+    assert 500.0 <= plateau_start(t, t) <= 1000.0
+    assert plateau_start(t[:30], t[:30]) == 0.0   # too short to cut into blocks
+    with pytest.raises(ValueError, match="times and series"):
+        plateau_start(t, t[:-1])
+
+
+def test_wall_fraction_counts_rods_whose_outline_comes_within_the_band():
+    # R = 10: a radial rod with its tip at 9.5 + 0.5 = 10 touches; one at the centre does not; a
+    # tangential rod at r = 8.4 reaches sqrt(8.4^2 + 0.5^2) + 0.5 = 8.91 < 9, outside the band
+    pos = np.array([[[9.0, 0.0], [0.0, 0.0], [0.0, 8.4]]])
+    theta = np.array([[0.0, 0.0, 0.0]])
+    wf = WallFraction().compute(pos, theta, 10.0, 2.0)
+    np.testing.assert_allclose(wf.per_frame, [1 / 3])
+    assert WallFraction(band=1.2).compute(pos, theta, 10.0, 2.0).fraction == pytest.approx(2 / 3)
+    with pytest.raises(ValueError, match="band"):
+        WallFraction(band=0.0)
+
+
+def test_box_coherence_is_one_for_a_common_flow_and_one_over_sqrt_n_for_independent_rods():
+    rng = np.random.default_rng(4)
+    n_per_box = 64
+    centres = np.array([(x, y) for x in np.arange(-5.0, 5.0, 2.0) for y in np.arange(-5.0, 5.0, 2.0)])  # box centres
+    pos = (centres[:, None, :] + rng.uniform(-0.99, 0.99, (len(centres), n_per_box, 2))).reshape(1, -1, 2)
+    pos = np.repeat(pos, 40, axis=0)
+    assert box_coherence(pos, np.ones_like(pos), 10.0, within=1.0) == pytest.approx(1.0)
+    v = rng.normal(0, 1, pos.shape)
+    # |sum of n 2D normals| is Rayleigh of scale sqrt(n): mean sqrt(n pi / 2), against n sqrt(pi / 2)
+    assert box_coherence(pos, v, 10.0, within=1.0) == pytest.approx(1 / math.sqrt(n_per_box), rel=0.05)
+    opposite = np.where(np.arange(pos.shape[1])[None, :, None] % 2 == 0, 1.0, -1.0) * np.ones_like(pos)
+    assert box_coherence(pos, opposite, 10.0, within=1.0) == pytest.approx(0.0, abs=1e-12)
+    assert math.isnan(box_coherence(pos, v, 10.0, within=0.01))      # no box centre that close
+
+
+def test_velocity_blocks_hold_whole_displacements_in_disjoint_frames():
+    frames, lag, stride = 1601, 45, 4
+    starts = np.arange(0, frames - lag, stride)
+    blocks = velocity_blocks(frames, lag, starts, 5)
+    assert len(blocks) == 5
+    spans = [(starts[b].min(), starts[b].max() + lag) for b in blocks]
+    assert all(hi < lo for (_, hi), (lo, _) in zip(spans[:-1], spans[1:]))
+    assert spans[-1][1] < frames and all(len(b) > 0 for b in blocks)
+    assert len(velocity_blocks(501, 113, np.arange(0, 388, 11), 5)) == 2
+    assert velocity_blocks(300, 113, np.arange(0, 187, 11), 5) == []
+
+
+def test_halves_differ_beyond_twice_their_combined_error():
+    assert halves_differ([{"value": 1.0, "error": 0.1}, {"value": 1.5, "error": 0.1}])
+    assert not halves_differ([{"value": 1.0, "error": 0.1}, {"value": 1.2, "error": 0.1}])
+    assert halves_differ([{"value": 1.0, "error": None}, {"value": 1.2, "error": 0.1}]) is None
+
+
+def test_seeds_combine_to_the_mean_with_the_larger_of_block_and_seed_errors():
+    out = combine_scalar([{"value": 1.0, "error": 0.1}, {"value": 1.2, "error": 0.1}, {"value": 1.4, "error": 0.1}])
+    assert out["value"] == pytest.approx(1.2)
+    assert out["error"] == pytest.approx(max(math.sqrt(3) * 0.1 / 3, 0.2 / math.sqrt(3)))
+    tight = combine_scalar([{"value": 1.0, "error": 0.5}, {"value": 1.01, "error": 0.5}])
+    assert tight["error"] == pytest.approx(math.sqrt(0.5) / 2)
+    assert combine_scalar([{"value": 1.0, "error": None}, {"value": 1.2, "error": 0.1}])["error"] == \
+        pytest.approx(np.std([1.0, 1.2], ddof=1) / math.sqrt(2))   # the seeds alone
+    assert combine_scalar([{"value": 1.0, "error": None}])["error"] is None
+    assert combine_scalar([{"value": None, "error": None}, {"value": 1.2, "error": 0.1}])["value"] is None
+
+
+def test_combined_measures_keep_the_schema_and_decide_stationarity():
+    rng = np.random.default_rng(5)
+    seeds = []
+    for k in range(2):
+        pos, theta = swimmers(60, rng)
+        seeds.append({**measure(pos, theta, 0.1 * np.arange(60), 20.0, 2.0, from_time=0.0, tau=0.5),
+                      "model": {"n_rods": 300}})
+    out = combine(seeds)
+    assert out["seeds"] == 2 and len(out["windows"]) == 2 and out["window"]["frames"] == 120
+    assert out["Q"]["value"] == pytest.approx(np.mean([s["Q"]["value"] for s in seeds]))
+    assert set(out["stationary"]) == {"wall_fraction", "Q"}
+    rho = np.mean([np.array(s["curves"]["rho"]["rho"], float) for s in seeds], axis=0)
+    np.testing.assert_allclose(np.array(out["curves"]["rho"]["rho"], float), rho)
+    json.dumps(out, allow_nan=False)
+
+
+def test_jsonable_turns_non_finite_numbers_into_none():
+    assert jsonable({"a": np.array([1.0, np.nan]), "b": np.inf, "c": np.int64(3), "d": None, "e": "x"}) == \
+        {"a": [1.0, None], "b": None, "c": 3.0, "d": None, "e": "x"}
