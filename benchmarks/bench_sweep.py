@@ -8,7 +8,8 @@ import statistics
 import tempfile
 import time
 
-from reduced2d.sweep import default_executor, run_sweep
+from reduced2d.sweep import run_sweep
+from rods_common.executors import local_processes
 
 SWEEP = {"model": {"n_rods": 200, "radius": 16.0}, "run": {"t_end": 40.0, "output_interval": 1.0},
          "sweep": {"drive_mean": [0.25, 0.5, 0.75, 1.0], "seed": [1, 2, 3, 4]}}
@@ -17,7 +18,7 @@ SWEEP = {"model": {"n_rods": 200, "radius": 16.0}, "run": {"t_end": 40.0, "outpu
 def wall_time(workers):
     with tempfile.TemporaryDirectory() as out:
         t = time.perf_counter()
-        run_sweep(SWEEP, out, default_executor(workers), progress=False)
+        run_sweep(SWEEP, out, local_processes(workers), progress=False)
         return time.perf_counter() - t
 
 

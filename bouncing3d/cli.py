@@ -17,9 +17,9 @@ from dataclasses import fields
 
 from rods_common.files import atomic_path, check_output, refuse_existing
 
-from .engine import EngineSettings
+from .bullet import EngineSettings
 from .rod import Rod
-from .run import RunConfig, simulate, drop_test
+from .run import RunConfig, RunError, drop_test, simulate
 
 ROD_FLAGS = {"shape": str, "lateral_friction": float, "restitution": float,
              "restitution_law": str, "restitution_ref_speed_m_s": float,
@@ -203,13 +203,15 @@ def cmd_summary(a):
 
 def cmd_plot(a):
     from . import io
-    from .plots import make_all
+    from .plots import make_all, nearest_gamma
+    from .run import side_view_track
     config, runs = io.read(a.file)
     if not any(abs(g - a.gamma) < 1e-9 for g in runs):
         raise ValueError(f"--gamma {a.gamma:g} is not in {a.file} (it has "
                          f"{', '.join(f'{g:g}' for g in sorted(runs))})")
     outdir = a.outdir or os.path.splitext(a.file)[0] + "_figures"
-    paths = make_all(config, runs, outdir, gamma=a.gamma, overwrite=a.overwrite)
+    track = side_view_track(config["base"], nearest_gamma(runs, a.gamma))
+    paths = make_all(config, runs, outdir, track, gamma=a.gamma, overwrite=a.overwrite)
     _print({"figures": paths}, a.json) if a.json else print("\n".join(paths))
 
 
@@ -341,8 +343,7 @@ def main(argv=None) -> int:
     try:
         _check_counts(a)
         a.func(a)
-    except (ValueError, FileExistsError, FileNotFoundError, OSError, TypeError,
-            RuntimeError) as e:
+    except (ValueError, OSError, RunError) as e:
         print(f"rods-bounce {a.cmd}: error: {e}", file=sys.stderr)
         return 2
     return 0

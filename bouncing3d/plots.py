@@ -9,8 +9,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .engine import G_M_S2  # noqa: E402
-from .stats import displacement_pdfs, end_heights, summarize  # noqa: E402
+from .bullet import G_M_S2  # noqa: E402
+from .stats import displacement_pdfs, summarize  # noqa: E402
 
 TAUS_S = (0.1, 0.2, 0.5, 1.0)
 
@@ -74,28 +74,10 @@ def fig_drift(rows, frequency_hz, path, overwrite=False):
     return _save(fig, path, overwrite)
 
 
-def side_view_track(base_config: dict, gamma: float, cycles: int = 6, settle_s: float = 1.0):
-    """Rerun one rod briefly at 1/dt frames per second; returns t_s, plate z,
-    lowest points of the light and heavy ends (lab frame) [m]."""
-    from .engine import EngineSettings
-    from .rod import Rod
-    from .run import RunConfig, simulate
-    rod = Rod(**base_config["rod"])
-    st = EngineSettings(**base_config["settings"])
-    f = base_config["frequency_hz"]
-    cfg = RunConfig(gamma=gamma, duration_s=settle_s + cycles / f, seeds=(base_config["seeds"][0],),
-                    frequency_hz=f, frame_rate_hz=min(1.0 / st.time_step_s, 10000.0),
-                    rod=rod, settings=st)
-    r = simulate(cfg)[0]
-    keep = r.t_s >= settle_s
-    t, com, q = r.t_s[keep], r.com_m[keep], r.quat[keep]
-    zp = cfg.amplitude_m * np.sin(2 * np.pi * f * t)
-    light, heavy = end_heights(rod, com, q)
-    return t, zp, light + zp, heavy + zp
-
-
-def fig_side_view(base_config, gamma, path, overwrite=False):
-    t, zp, light, heavy = side_view_track(base_config, gamma)
+def fig_side_view(track, gamma, path, overwrite=False):
+    """Plate and the lowest points of both ends against time; ``track`` = (t_s, plate z, light,
+    heavy) [s, m] as :func:`bouncing3d.run.side_view_track` gives it."""
+    t, zp, light, heavy = track
     fig, ax = plt.subplots(figsize=(7, 3.5))
     ax.plot(t * 1e3, zp * 1e3, "k-", lw=1.5, label="plate")
     ax.plot(t * 1e3, light * 1e3, label="light end (lowest point)")
@@ -108,8 +90,10 @@ def fig_side_view(base_config, gamma, path, overwrite=False):
     return _save(fig, path, overwrite)
 
 
-def make_all(config: dict, runs: dict, outdir: str, gamma: float = 2.0, overwrite=False) -> list:
-    """Write the three figures into ``outdir``; returns their paths."""
+def make_all(config: dict, runs: dict, outdir: str, side_view, gamma: float = 2.0, overwrite=False) -> list:
+    """Write the three figures into ``outdir`` (the Gamma of the runs nearest ``gamma``; the
+    side view from ``side_view``, a track of :func:`bouncing3d.run.side_view_track` at it);
+    returns their paths."""
     os.makedirs(outdir, exist_ok=True)
     base = config["base"]
     g = nearest_gamma(runs, gamma)
@@ -118,6 +102,6 @@ def make_all(config: dict, runs: dict, outdir: str, gamma: float = 2.0, overwrit
                                    overwrite=overwrite),
              fig_drift(rows, base["frequency_hz"], os.path.join(outdir, "drift_vs_gamma.png"),
                        overwrite=overwrite),
-             fig_side_view(base, g, os.path.join(outdir, f"side_view_gamma_{g:g}.png"),
+             fig_side_view(side_view, g, os.path.join(outdir, f"side_view_gamma_{g:g}.png"),
                            overwrite=overwrite)]
     return paths

@@ -14,7 +14,7 @@ from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
-from .engine import EngineSettings
+from .bullet import EngineSettings
 from .rod import Rod
 from .run import RunConfig, simulate, drop_test
 from .stats import drift_velocity, mean_sem, impact_mask

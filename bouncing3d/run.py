@@ -13,14 +13,18 @@ from dataclasses import dataclass, field, asdict
 
 import numpy as np
 
-from .engine import EngineSettings, PlateWorld, G_M_S2
+from .bullet import EngineSettings, PlateWorld, G_M_S2
 from .rod import Rod
-from .stats import rod_axis
+from .geometry import end_heights, heading_quaternion, quat_mul, rod_axis
 
 FREQUENCY_HZ = 75.0
 END_LIGHT, END_HEAVY, END_BOTH = 1, -1, 0
 REACH_M = 1e-6     # the restitution is kept up to date while the rod's lowest point is
                    # within the collision margin plus this of the plate [m]
+
+
+class RunError(RuntimeError):
+    """A run that cannot go on with the chosen parameters (the message says which)."""
 
 
 @dataclass(frozen=True)
@@ -139,24 +143,6 @@ def _check(name, v, lo, hi):
     if v is None or isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)) \
             or not (np.isfinite(v) and lo <= v <= hi):
         raise ValueError(f"{name} must be in [{lo:g}, {hi:g}], got {v!r}")
-
-
-def heading_quaternion(heading_rad: float) -> np.ndarray:
-    """Quaternion (x,y,z,w) turning the body z axis to the horizontal direction
-    (cos h, sin h, 0): a quarter turn about y, then h about z."""
-    qy = np.array([0.0, np.sin(np.pi / 4), 0.0, np.cos(np.pi / 4)])
-    qz = np.array([0.0, 0.0, np.sin(heading_rad / 2), np.cos(heading_rad / 2)])
-    return quat_mul(qz, qy)
-
-
-def quat_mul(a, b):
-    """Hamilton product of (x,y,z,w) quaternions, shapes (..., 4)."""
-    ax, ay, az, aw = np.moveaxis(np.asarray(a, float), -1, 0)
-    bx, by, bz, bw = np.moveaxis(np.asarray(b, float), -1, 0)
-    return np.stack([aw * bx + ax * bw + ay * bz - az * by,
-                     aw * by - ax * bz + ay * bw + az * bx,
-                     aw * bz + ax * by - ay * bx + az * bw,
-                     aw * bw - ax * bx - ay * by - az * bz], axis=-1)
 
 
 def initial_heading(seed: int) -> float:
@@ -291,7 +277,7 @@ def simulate(config: RunConfig, progress=None) -> list[RunResult]:
     if not np.all(np.isfinite(com)):
         raise FloatingPointError("non-finite rod position in the simulation")
     if np.abs(com[:, :, :2]).max() > st.plate_half_width_m - rod.length_m:
-        raise RuntimeError("a rod reached the edge of the plate: raise "
+        raise RunError("a rod reached the edge of the plate: raise "
                            f"plate_half_width_m (now {st.plate_half_width_m:g} m) or shorten the run")
     out = []
     for i, s in enumerate(config.seeds):
@@ -509,9 +495,26 @@ def drop_test(rod: Rod = Rod(), settings: EngineSettings = EngineSettings(),
     vz, touched = np.array(vz), np.array(touched)
     k = int(np.argmax(touched))            # first touching step
     if not touched.any():
-        raise RuntimeError("the rod never reached the plate in the drop test")
+        raise RunError("the rod never reached the plate in the drop test")
     v_before = vz[k - 1]
     j = k + int(np.argmax(~touched[k:]))   # first free step after the impact
     v_after = vz[j]
     return {"e_eff": float(-v_after / v_before), "v_before_m_s": float(v_before),
             "v_after_m_s": float(v_after), "max_penetration_m": float(pen)}
+
+
+def side_view_track(base_config: dict, gamma: float, cycles: int = 6, settle_s: float = 1.0):
+    """Run the first rod of a sweep's ``base_config`` briefly at 1/dt frames per second (a side
+    camera's view); returns t_s, plate z, lowest points of the light and heavy ends (lab frame) [m]."""
+    rod = Rod(**base_config["rod"])
+    st = EngineSettings(**base_config["settings"])
+    f = base_config["frequency_hz"]
+    cfg = RunConfig(gamma=gamma, duration_s=settle_s + cycles / f, seeds=(base_config["seeds"][0],),
+                    frequency_hz=f, frame_rate_hz=min(1.0 / st.time_step_s, 10000.0),
+                    rod=rod, settings=st)
+    r = simulate(cfg)[0]
+    keep = r.t_s >= settle_s
+    t, com, q = r.t_s[keep], r.com_m[keep], r.quat[keep]
+    zp = cfg.amplitude_m * np.sin(2 * np.pi * f * t)
+    light, heavy = end_heights(rod, com, q)
+    return t, zp, light + zp, heavy + zp

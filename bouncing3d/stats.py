@@ -12,47 +12,13 @@ from __future__ import annotations
 import numpy as np
 
 from .constants import G_M_S2
+from .geometry import heading, horizontal_axis, rod_axis
 
 RMS_TAU_S = 0.1        # interval of the rms speed
 MIN_FLIGHT_S = 1e-3    # an impact needs at least this much free flight before it
 CAMERA_FLIGHT_S = 3e-3  # a flight a side camera at a few hundred frames/s resolves
 HEADING_TAUS_S = (0.1, 1.0, 5.0)   # intervals of the heading-change statistics
 UPRIGHT_RAD = np.pi / 6            # the axis counts as tilted up above this elevation
-
-
-def rod_axis(quat) -> np.ndarray:
-    """Body z axis in the world, shape (..., 3), from quaternions (..., 4)."""
-    x, y, z, w = np.moveaxis(np.asarray(quat, float), -1, 0)
-    return np.stack([2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)], axis=-1)
-
-
-def end_heights(rod, com_m, quat):
-    """Heights [m] above the plate of the lowest points of the light and of the heavy end,
-    each (T,), from a plate-frame track com_m (T, 3) and quat (T, 4) of ``rod``."""
-    u = rod_axis(quat)
-    centre = com_m - u * rod.com_body_m()[2]
-    sin_tilt = np.sqrt(np.clip(1 - u[:, 2] ** 2, 0, 1))
-    ends = []
-    for sign in (+1, -1):
-        if rod.shape == "cylinder":
-            zc = centre[:, 2] + sign * 0.5 * rod.length_m * u[:, 2]
-            ends.append(zc - rod.radius_m * sin_tilt)
-        else:
-            zc = centre[:, 2] + sign * (0.5 * rod.length_m - rod.radius_m) * u[:, 2]
-            ends.append(zc - rod.radius_m)
-    return ends[0], ends[1]
-
-
-def horizontal_axis(quat) -> np.ndarray:
-    """Unit horizontal projection of the rod axis, shape (F, 2)."""
-    u = rod_axis(quat)[..., :2]
-    return u / np.maximum(np.linalg.norm(u, axis=-1, keepdims=True), 1e-12)
-
-
-def heading(quat) -> np.ndarray:
-    """Unwrapped heading angle of the horizontal axis [rad], shape (F,)."""
-    u = horizontal_axis(quat)
-    return np.unwrap(np.arctan2(u[:, 1], u[:, 0]))
 
 
 def displacements(com_m, quat, lag: int):

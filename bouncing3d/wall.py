@@ -21,7 +21,7 @@ from rods_common import wall as stay
 
 from . import io
 from .run import RunConfig, simulate
-from .stats import end_heights, rod_axis
+from .geometry import end_heights, rod_axis
 
 #: default distance of the released rods' centres from the wall, in rod lengths
 START_DISTANCE_L = 1.5

@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.special import ndtr
 
+from reduced2d.drive_table import TO_MODEL
 from reduced2d.params import ModelParams
 from reduced2d import single
 
@@ -19,16 +20,14 @@ from reduced2d import single
 def model_params(F, V, gamma_friction, tau_noise, perpendicular_variance=0.0,
                  torque_variance=0.0, rotational_friction=None, aspect_ratio=2.0,
                  heading_jump_rate=0.0) -> ModelParams:
-    """A one-rod ModelParams with this drive (friction across the axis equal to gamma; the
-    rotational friction, if None, gamma times the moment of inertia)."""
-    return ModelParams(n_rods=1, aspect_ratio=float(aspect_ratio), drive_mean=float(F),
-                       drive_variance=float(V), friction=float(gamma_friction),
-                       noise_time=float(tau_noise),
-                       perpendicular_variance=float(perpendicular_variance),
-                       torque_variance=float(torque_variance),
-                       friction_rotational=None if rotational_friction is None
-                       else float(rotational_friction),
-                       heading_jump_rate=float(heading_jump_rate))
+    """A one-rod ModelParams with this drive (names as in a calibration row, mapped by
+    ``drive_table.TO_MODEL``; friction across the axis equal to gamma; the rotational friction,
+    if None, gamma times the moment of inertia)."""
+    row = {"F": F, "V": V, "gamma_friction": gamma_friction, "tau_noise": tau_noise,
+           "perpendicular_variance": perpendicular_variance, "torque_variance": torque_variance,
+           "rotational_friction": rotational_friction, "heading_jump_rate": heading_jump_rate}
+    return ModelParams(n_rods=1, aspect_ratio=float(aspect_ratio),
+                       **{TO_MODEL.get(k, k): None if v is None else float(v) for k, v in row.items()})
 
 
 def axial_mean_sd(p: ModelParams, taus):

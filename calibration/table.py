@@ -30,7 +30,7 @@ QUANTILES = (np.arange(40) + 0.5) / 40      # probabilities of the stored 3D qua
 
 def units_of_sweep(config: dict) -> ReducedUnits:
     """Reduced units of the rod of a bouncing3d sweep: d = its diameter, m = its mass."""
-    from bouncing3d.engine import G_M_S2
+    from bouncing3d.bullet import G_M_S2
     rod = config["base"]["rod"]
     return ReducedUnits(length_m=float(rod["diameter_m"]), mass_kg=float(rod["mass_kg"]), g_m_s2=G_M_S2)
 

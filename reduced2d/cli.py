@@ -5,7 +5,6 @@ import argparse
 import json
 import sys
 
-import numba
 
 from rods_common.files import check_output
 
@@ -214,11 +213,9 @@ def _os_message(err: OSError) -> str:
 
 
 def _set_threads(n):
-    if n is None:
-        return
-    if not 1 <= n <= numba.config.NUMBA_NUM_THREADS:
-        raise ParameterError(f"--threads must be in [1, {numba.config.NUMBA_NUM_THREADS}] (got {n})")
-    numba.set_num_threads(n)
+    if n is not None:
+        from .simulation import use_threads
+        use_threads(n)
 
 
 def main(argv=None):

@@ -52,7 +52,7 @@ def spherocylinder_inertia(aspect_ratio):
 
 @dataclass(frozen=True)
 class ModelParams:
-    """The physics of the 2D model (all dimensionless; DESIGN section 5)."""
+    """The physics of the 2D model (all dimensionless: lengths in d, times in t0, forces in m g)."""
 
     n_rods: int = 900
     """Number of rods N."""

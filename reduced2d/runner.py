@@ -99,7 +99,7 @@ def start(model: ModelParams, run: RunParams, config: dict, path, overwrite=Fals
         return _execute(sim, f, config, path, end_step, progress)
 
 
-def complete(model: ModelParams, run: RunParams, config: dict, path, progress=False):
+def start_or_resume(model: ModelParams, run: RunParams, config: dict, path, progress=False):
     """Bring ``path`` to its t_end: resume it if it has a checkpoint, else start it afresh
     (replacing a partial file that never reached its first checkpoint)."""
     if os.path.exists(checkpoint.path_for(path)):

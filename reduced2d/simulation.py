@@ -13,12 +13,24 @@ import numpy as np
 
 from .kernels import engine
 from .kernels import integrate as kern
-from .params import ModelParams, RunParams, check_time_step
+from .params import ModelParams, ParameterError, RunParams, check_time_step
 from .state import State
 
 
 #: Rod count below which a run uses one thread.
 SERIAL_BELOW = 1000
+
+
+def use_threads(n: int, clamp: bool = False):
+    """Run the kernels on ``n`` threads from now on in this process (results do not depend on
+    it): n in [1, cores], a ParameterError naming --threads otherwise, or with ``clamp`` cut to
+    the cores. Systems of fewer than SERIAL_BELOW rods use one thread whatever is set."""
+    cores = numba.config.NUMBA_NUM_THREADS
+    if clamp:
+        n = max(1, min(int(n), cores))
+    if not 1 <= n <= cores:
+        raise ParameterError(f"--threads must be in [1, {cores}] (got {n})")
+    numba.set_num_threads(n)
 MAX_CHUNK = 20000          # steps between two calls of run_to's progress (and interrupt checks)
 
 

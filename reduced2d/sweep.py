@@ -71,11 +71,11 @@ def analyse_point(path):
 
 def run_point(base, overrides, outdir, k, threads=1):
     """Run (or resume) and analyse point k; writes and returns its row."""
-    import numba
-    numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
+    from .simulation import use_threads
+    use_threads(threads, clamp=True)
     traj, row_path = _point_paths(outdir, k)
     model, run, conf = config.build(base, **overrides)
-    runner.complete(model, run, conf, traj)
+    runner.start_or_resume(model, run, conf, traj)
     row = {"point": k, **{key.split("__", 1)[1]: value for key, value in overrides.items()},
            "n_rods": model.n_rods, "area_fraction": model.area_fraction,
            "file": os.path.basename(traj), **analyse_point(traj)}
@@ -109,11 +109,6 @@ def load_index(outdir):
                 for c in json.loads(g.attrs["columns"])}
 
 
-def default_executor(workers=None) -> Executor:
-    """Local processes (spawned, so each has its own numba threads)."""
-    return local_processes(workers)
-
-
 def run_sweep(data: dict, outdir, executor: Executor | None = None, threads_per_point=1, progress=True):
     """Run every point of a sweep not yet done; returns the rows of all finished points."""
     base, grid = points(data)
@@ -135,7 +130,7 @@ def run_sweep(data: dict, outdir, executor: Executor | None = None, threads_per_
         else:
             todo.append((k, overrides))
     own = executor is None
-    executor = executor or default_executor()
+    executor = executor or local_processes()     # spawned: each its own numba threads
     try:
         futures = [executor.submit(run_point, base, ov, os.path.abspath(outdir), k, threads_per_point)
                    for k, ov in todo]

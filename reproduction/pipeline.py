@@ -132,16 +132,16 @@ def run_configuration(plan: dict, run: dict, calibrations: dict, seed: int) -> d
 def _collective_point(configuration: dict, traj: str, result_path: str, earliest: float, blocks: int):
     """Run (or resume) one seed of one collective run, measure it and save the measures (with
     its last frame, for the snapshots); returns (wall seconds, the measures)."""
-    import numba
     import numpy as np
     from reduced2d import trajectory
     from reduced2d.analysis import measure_file
+    from reduced2d.simulation import use_threads
     start = time.perf_counter()
-    numba.set_num_threads(1)
+    use_threads(1)
     model, run, conf = run_config.build(configuration)
     if configuration["calibration"]:
         conf["calibration"] = configuration["calibration"]
-    runner.complete(model, run, conf, traj)
+    runner.start_or_resume(model, run, conf, traj)
     result = {"configuration": configuration, **measure_file(traj, earliest=earliest, blocks=blocks)}
     data = trajectory.read(traj)
     result["last_positions"] = np.asarray(data["position"][-1]).tolist()
@@ -203,7 +203,8 @@ def reproduce(outdir, plan: dict, executor_3d: Executor, executor_2d: Executor, 
     """Every step of ``plan`` into the prepared folder ``outdir`` (see :func:`prepare`), then the
     claims, the figures and the report; returns the claims."""
     from bouncing3d import io
-    from bouncing3d.plots import make_all
+    from bouncing3d.plots import make_all, nearest_gamma
+    from bouncing3d.run import side_view_track
     from . import claims, report
     start = time.perf_counter()
     sweep, rows = single_rod(outdir, plan, executor_3d, progress)
@@ -211,7 +212,9 @@ def reproduce(outdir, plan: dict, executor_3d: Executor, executor_2d: Executor, 
     drift = ", ".join(f"{g:g}: {by_gamma[g]['v_parallel_mm_s']:.1f}" for g in sorted(by_gamma))
     _log(progress, f"single rod: {(time.perf_counter() - start) / 60:.1f} min, drift (mm/s) at Gamma {drift}")
     config, runs = io.read(sweep)
-    rod_figures = make_all(config, runs, os.path.join(outdir, "figures"), gamma=plan["single_rod"]["pdf_gamma"],
+    pdf_gamma = plan["single_rod"]["pdf_gamma"]
+    rod_figures = make_all(config, runs, os.path.join(outdir, "figures"),
+                           side_view_track(config["base"], nearest_gamma(runs, pdf_gamma)), gamma=pdf_gamma,
                            overwrite=True)
     step = time.perf_counter()
     calibrations = calibrate(outdir, plan, sweep)

@@ -69,9 +69,9 @@ def _collective_runs(densities, aspects, noise_variances, fig4_t_end):
 
 def full() -> dict:
     """The paper's 3D sweep and fitted calibration; every collective run with three seeds, each
-    to 1200 t0 (26 s; R_L to 1000 t0, the Fig. 4 runs at the paper's drive to 1000 and 600 t0),
-    analysed from where the wall population has converged (at least 200 t0). About 60 min on
-    two cores."""
+    to 1800 t0 (40 s; R_L to 1200 t0, the Fig. 4 runs at the paper's drive to 1500 and 600 t0),
+    analysed from where the wall population and the local order have converged (at least
+    200 t0); of the paper-drive runs at Gamma = 2 only V = 0.16. About 60 min on two cores."""
     return {
         "name": "full",
         "single_rod": {"gammas": [1.5, 1.75, 2.0, 2.25, 2.5, 2.75, 3.0, 3.25, 3.5, 3.75, 4.0, 4.25,
@@ -80,10 +80,10 @@ def full() -> dict:
         "calibration": {"source": "fit", "protocol": "free_friction", "bootstrap": 200,
                         "taus_s": [0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0],
                         "gammas": [2.0 + 0.25 * k for k in range(13)]},
-        "collective": {"t_end": 1200.0, "large_t_end": 1000.0, "min_from_time": 200.0, "output_interval": 2.0,
+        "collective": {"t_end": 1800.0, "large_t_end": 1200.0, "min_from_time": 200.0, "output_interval": 2.0,
                        "seeds": [1, 2, 3], "checkpoint_interval": 100.0,
                        "runs": _collective_runs([0.1, 0.2, 0.3, 0.4, 0.5, 0.6], [1.1, 1.5, 2.0, 3.0, 4.0],
-                                                [0.0625, 0.16, 0.625], (1000.0, 600.0))},
+                                                [0.16], (1500.0, 600.0))},
         "blocks": 5,
     }
 

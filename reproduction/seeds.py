@@ -50,7 +50,7 @@ def _mean_curve(curves):
 def _combine_curves(curves):
     out = {}
     for name, first in curves[0].items():
-        if first is None or any(c[name] is None for c in curves) or name in ("field", "wall_fraction"):
+        if first is None or any(c[name] is None for c in curves) or name in ("field", "wall_fraction", "Q_series"):
             out[name] = first
             continue
         out[name] = {key: _mean_curve([c[name][key] for c in curves]) if isinstance(value, list) else value

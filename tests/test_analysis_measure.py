@@ -162,3 +162,20 @@ def test_combined_measures_keep_the_schema_and_decide_stationarity():
 def test_jsonable_turns_non_finite_numbers_into_none():
     assert jsonable({"a": np.array([1.0, np.nan]), "b": np.inf, "c": np.int64(3), "d": None, "e": "x"}) == \
         {"a": [1.0, None], "b": None, "c": 3.0, "d": None, "e": "x"}
+
+
+def test_integrated_time_and_the_error_of_a_correlated_mean_match_an_ar1_process():
+    from reduced2d.analysis.measure import integrated_time, series_mean_and_error
+    from scipy.signal import lfilter
+    rng = np.random.default_rng(6)
+    phi, n = 0.9, 20000
+    taus, errors, means = [], [], []
+    for _ in range(200):
+        x = lfilter([1.0], [1.0, -phi], rng.normal(size=n + 1000))[1000:]     # AR(1), started stationary
+        taus.append(integrated_time(x))
+        out = series_mean_and_error(x, [])
+        errors.append(out["error"])
+        means.append(out["value"])
+    assert np.mean(taus) == pytest.approx((1 + phi) / (1 - phi), rel=0.1)       # 19 frames
+    assert np.mean(errors) == pytest.approx(np.std(means, ddof=1), rel=0.15)   # the error is the scatter
+    assert math.isnan(integrated_time(np.ones(50)))

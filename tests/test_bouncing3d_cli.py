@@ -109,7 +109,7 @@ def test_plot_writes_three_pngs(tmp_path):
     assert main(["plot", str(out), "--outdir", str(tmp_path / "fig")]) == 2
 
 
-def test_layering_pybullet_only_in_engine_and_no_upper_imports():
+def test_layering_pybullet_only_in_bullet_and_no_upper_imports():
     import pathlib
     import bouncing3d
     root = pathlib.Path(bouncing3d.__file__).parent
@@ -117,7 +117,7 @@ def test_layering_pybullet_only_in_engine_and_no_upper_imports():
         text = path.read_text()
         assert "import reduced2d" not in text and "from reduced2d" not in text, path
         assert "import calibration" not in text and "from calibration" not in text, path
-        if path.name != "engine.py":
+        if path.name != "bullet.py":
             assert "import pybullet" not in text, path
 
 

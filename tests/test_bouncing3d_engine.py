@@ -3,9 +3,9 @@ contacts and restitution, and independence of the internal length scale."""
 import numpy as np
 import pytest
 
-from bouncing3d.engine import EngineSettings, PlateWorld, plate_gravity_m_s2, G_M_S2
+from bouncing3d.bullet import EngineSettings, PlateWorld, plate_gravity_m_s2, G_M_S2
 from bouncing3d.rod import Rod
-from bouncing3d.stats import end_heights
+from bouncing3d.geometry import end_heights
 from bouncing3d.run import RunConfig, simulate, drop_test, heading_quaternion, initial_pose
 
 

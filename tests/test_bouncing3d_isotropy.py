@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from bouncing3d.engine import EngineSettings, PlateWorld
+from bouncing3d.bullet import EngineSettings, PlateWorld
 from bouncing3d.rod import Rod
 from bouncing3d.run import RunConfig, initial_pose, simulate
 from bouncing3d.stats import rod_axis

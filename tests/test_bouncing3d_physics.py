@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from bouncing3d.convergence import convergence
-from bouncing3d.engine import EngineSettings
+from bouncing3d.bullet import EngineSettings
 from bouncing3d.rod import Rod
 from bouncing3d.run import RunConfig, simulate
 from bouncing3d.stats import drift_velocity, mean_sem

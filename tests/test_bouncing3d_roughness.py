@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from bouncing3d import run
-from bouncing3d.engine import EngineSettings, PlateWorld, G_M_S2
+from bouncing3d.bullet import EngineSettings, PlateWorld, G_M_S2
 from bouncing3d.rod import Rod
 from bouncing3d.run import RunConfig, simulate, heading_quaternion
 from bouncing3d.stats import drift_velocity

@@ -4,8 +4,8 @@
 and ``rods-reproduce``. It returns a JSON-able dict (schema :data:`SCHEMA`):
 
 ``window``
-    ``from_time``, ``to_time`` (t0), ``start`` ("given"; "plateau": where the fraction of
-    rods at the wall stops changing, see :func:`reduced2d.window.plateau_start`; "earliest":
+    ``from_time``, ``to_time`` (t0), ``start`` ("given"; "plateau": where both the fraction of
+    rods at the wall and Q stop changing, see :func:`reduced2d.window.plateau_start`; "earliest":
     the earliest start allowed, later than the plateau), ``frames``,
     ``tau`` and ``short_tau`` (t0, the two velocity lags), ``blocks``, ``velocity_blocks``.
 scalars, each ``{"value", "error"}``
@@ -24,11 +24,14 @@ scalars, each ``{"value", "error"}``
 ``curves``
     ``rho`` (r/R, rho), ``number_fluctuations`` (n, Delta n, fitted mask, intercept), ``C`` and
     ``C_short`` (r, C), ``angle`` (phi, pdf), ``field`` (box centres, the last ``tau`` field
-    and its vorticity), ``wall_fraction`` (time, fraction per frame over the whole run).
+    and its vorticity), ``wall_fraction`` and ``Q_series`` (time, value per frame over the
+    whole run).
 
 Errors: each scalar is computed on the whole window (the value) and on ``blocks`` disjoint
 contiguous blocks of its frames; the error is the standard deviation of the block values over
-sqrt(blocks). A velocity measure of a block uses only the displacements that start and end
+sqrt(blocks). For the per-frame means (``wall_fraction``, ``Q`` and their halves) it is the
+larger of that and std sqrt(tau / frames), tau the series' integrated autocorrelation time
+(:func:`integrated_time`), since blocks shorter than the slowest relaxation underestimate it. A velocity measure of a block uses only the displacements that start and end
 inside it, so it has at most frames // (2 lag) blocks. An error is None with fewer than two
 blocks or when a block value is not finite (an empty centre), so that nothing passes "beyond
 error" on a partial estimate. The number-fluctuation slope has its own block jackknife.
@@ -78,6 +81,43 @@ def jsonable(value):
     return value if math.isfinite(value) else None
 
 
+#: Sokal's window: the autocorrelation is summed up to the first lag M >= this many times the
+#: integrated time found up to M.
+SOKAL_WINDOW = 5.0
+
+
+def integrated_time(series) -> float:
+    """Integrated autocorrelation time (in frames) of a series (F,): 1 + 2 sum of its
+    normalised autocorrelation up to Sokal's window; nan if the series is constant or too short
+    for the window to close (F < SOKAL_WINDOW times the time)."""
+    x = np.asarray(series, float) - np.mean(series)
+    n = x.size
+    if n < 2 or not np.any(x):
+        return float("nan")
+    spectrum = np.fft.rfft(x, 2 * n)
+    acf = np.fft.irfft(spectrum * np.conj(spectrum))[:n]
+    taus = 2.0 * np.cumsum(acf / acf[0]) - 1.0
+    closed = np.flatnonzero(np.arange(n) >= SOKAL_WINDOW * taus)
+    return float(taus[closed[0]]) if closed.size else float("nan")
+
+
+#: Fewest frames from which an autocorrelation time is taken.
+MIN_SERIES = 20
+
+
+def series_mean_and_error(series, blocks) -> dict:
+    """{"value", "error"} of the mean of a per-frame series (F,): the error the larger of the
+    block error over ``blocks`` (index arrays) and std sqrt(tau / F) with tau its integrated
+    autocorrelation time (when that can be measured, from MIN_SERIES frames); nan with neither."""
+    x = np.asarray(series, float)
+    candidates = [block_error([x[b].mean() for b in blocks])] if blocks else []
+    tau = integrated_time(x) if x.size >= MIN_SERIES else float("nan")
+    if np.isfinite(tau):
+        candidates.append(float(x.std(ddof=1) * np.sqrt(max(tau, 1.0) / x.size)))
+    finite = [c for c in candidates if np.isfinite(c)]
+    return {"value": float(x.mean()), "error": max(finite) if finite else float("nan")}
+
+
 def value_and_error(compute, everything, blocks):
     """compute(index array) -> float on ``everything`` and on each index array of ``blocks``:
     {"value", "error"}, the error nan with fewer than two blocks or a non-finite block value."""
@@ -113,14 +153,16 @@ def measure(positions, theta, times, radius, aspect_ratio, from_time=None, tau=N
             short_tau=SHORT_TAU_T0, earliest=None):
     """All measures (see the module docstring) of frames positions (F, N, 2) in d, theta (F, N)
     rad at ``times`` (F,) in t0, in a container of radius R (d) of rods of aspect ratio A_r.
-    The window starts at ``from_time`` (t0), or if None where the wall population stops
-    changing but not before ``earliest`` (t0); velocities over ``tau`` (t0; the paper's 5 s or half the window, see
+    The window starts at ``from_time`` (t0), or if None where the wall population and the
+    local order stop changing but not before ``earliest`` (t0); velocities over ``tau`` (t0; the paper's 5 s or half the window, see
     :func:`reduced2d.window.analysis_window`) and ``short_tau``; boxes of side ``box`` (d)."""
     times = np.asarray(times, float)
     wall_series = WallFraction().compute(positions, theta, radius, aspect_ratio).per_frame
+    order_series = NearestNeighbourOrder().compute(positions, theta).per_frame
     start = "given"
     if from_time is None:
-        from_time, start = plateau_start(times, wall_series), "plateau"
+        from_time = max(plateau_start(times, wall_series), plateau_start(times, order_series))
+        start = "plateau"
         if earliest is not None and earliest > from_time:
             from_time, start = float(earliest), "earliest"
     keep, lag, interval = analysis_window(times, from_time, tau)
@@ -138,11 +180,7 @@ def measure(positions, theta, times, radius, aspect_ratio, from_time=None, tau=N
     spos, svel, _ = _velocities(pos, th, short_lag, interval, short_starts)
     sblocks = velocity_blocks(frames, short_lag, short_starts, blocks)
 
-    def fraction(idx):
-        return float(wall_series[keep][idx].mean())
-
-    def order(idx):
-        return NearestNeighbourOrder().compute(pos[idx], th[idx]).Q
+    q_series, fraction_series = order_series[keep], wall_series[keep]
 
     edges = np.arange(0.0, CORRELATION_RANGE + 1.0)
     centres = 0.5 * (edges[1:] + edges[:-1])
@@ -168,11 +206,11 @@ def measure(positions, theta, times, radius, aspect_ratio, from_time=None, tau=N
         speed2 = np.nanmean(np.sum(field.velocity ** 2, axis=-1))
         return field.enstrophy * box ** 2 / speed2
 
-    def halves(compute):
+    def halves(series):
         out = []
         for half in np.array_split(everything, 2):
-            parts = np.array_split(half, blocks) if len(half) >= 2 * blocks else []
-            out.append(value_and_error(compute, half, parts))
+            parts = np.array_split(np.arange(len(half)), blocks) if len(half) >= 2 * blocks else []
+            out.append(series_mean_and_error(series[half], parts))
         return out
 
     wall_box = WallAggregation().compute(pos, th, radius, aspect_ratio, blocks=frame_blocks or None)
@@ -191,8 +229,8 @@ def measure(positions, theta, times, radius, aspect_ratio, from_time=None, tau=N
         "wall_aggregation": {"value": wall_box.ratio, "error": block_error(wall_box.block_ratios)},
         "rho_wall": {"value": wall_box.rho_wall, "error": np.nan},
         "rho_centre": {"value": wall_box.rho_centre, "error": np.nan},
-        "wall_fraction": value_and_error(fraction, everything, frame_blocks),
-        "Q": value_and_error(order, everything, frame_blocks),
+        "wall_fraction": series_mean_and_error(fraction_series, frame_blocks),
+        "Q": series_mean_and_error(q_series, frame_blocks),
         "fluctuation_slope": {"value": fluct.slope if fluctuations else np.nan,
                               "error": fluct.slope_error if fluctuations else np.nan},
         "contact_decay_length": value_and_error(lambda i: contact_length(sums, i), every_start, vblocks),
@@ -205,7 +243,7 @@ def measure(positions, theta, times, radius, aspect_ratio, from_time=None, tau=N
                                            every_start, vblocks),
         "swirl_enstrophy": value_and_error(swirl, every_start, vblocks),
         "mean_speed": {"value": float(speed.mean()), "error": np.nan},
-        "halves": {"wall_fraction": halves(fraction), "Q": halves(order)},
+        "halves": {"wall_fraction": halves(fraction_series), "Q": halves(q_series)},
         "curves": {
             "rho": {"r_over_R": density.centres, "rho": density.rho},
             "number_fluctuations": None if not fluctuations else {
@@ -217,6 +255,7 @@ def measure(positions, theta, times, radius, aspect_ratio, from_time=None, tau=N
             "angle": {"phi": angle.centres, "pdf": angle.pdf},
             "field": {"centres": field.centres, "velocity": field.velocity[0], "vorticity": field.vorticity[0]},
             "wall_fraction": {"time": times, "fraction": wall_series},
+            "Q_series": {"time": times, "Q": order_series},
         },
     }
     return jsonable(result)
