@@ -12,7 +12,7 @@ import numba
 import numpy as np
 
 from .kernels import engine
-from .kernels import integrate as kern
+from .kernels import layout
 from .params import ModelParams, ParameterError, RunParams, check_time_step
 from .state import State
 
@@ -39,25 +39,25 @@ class SimulationError(RuntimeError):
 
 
 def coefficients(model: ModelParams, run: RunParams) -> np.ndarray:
-    """The scalar coefficients of the kernels, packed as :mod:`.kernels.integrate` expects."""
-    coef = np.zeros(kern.N_COEF)
-    coef[kern.C_HALF_CORE] = model.half_core
-    coef[kern.C_RADIUS] = model.radius
-    coef[kern.C_STIFFNESS] = model.stiffness
-    coef[kern.C_DAMPING] = model.damping
-    coef[kern.C_MU] = model.friction_coefficient
-    coef[kern.C_TANGENTIAL] = model.tangential_damping
-    coef[kern.C_WALL_STIFFNESS] = model.wall_stiffness
-    coef[kern.C_DRIVE] = model.drive_mean
-    coef[kern.C_DRIVE_STD] = np.sqrt(model.drive_variance)
-    coef[kern.C_PERP_STD] = np.sqrt(model.perpendicular_variance)
-    coef[kern.C_TORQUE_STD] = np.sqrt(model.torque_variance)
-    coef[kern.C_FRICTION_PAR] = model.friction
-    coef[kern.C_FRICTION_PERP] = model.friction_perpendicular
-    coef[kern.C_FRICTION_ROT] = model.friction_rotational
-    coef[kern.C_INERTIA] = model.inertia
-    coef[kern.C_DT] = run.dt
-    coef[kern.C_SKIN] = run.skin
+    """The scalar coefficients of the kernels, packed as :mod:`.kernels.layout` says."""
+    coef = np.zeros(layout.N_COEF)
+    coef[layout.C_HALF_CORE] = model.half_core
+    coef[layout.C_RADIUS] = model.radius
+    coef[layout.C_STIFFNESS] = model.stiffness
+    coef[layout.C_DAMPING] = model.damping
+    coef[layout.C_MU] = model.friction_coefficient
+    coef[layout.C_TANGENTIAL] = model.tangential_damping
+    coef[layout.C_WALL_STIFFNESS] = model.wall_stiffness
+    coef[layout.C_DRIVE] = model.drive_mean
+    coef[layout.C_DRIVE_STD] = np.sqrt(model.drive_variance)
+    coef[layout.C_PERP_STD] = np.sqrt(model.perpendicular_variance)
+    coef[layout.C_TORQUE_STD] = np.sqrt(model.torque_variance)
+    coef[layout.C_FRICTION_PAR] = model.friction
+    coef[layout.C_FRICTION_PERP] = model.friction_perpendicular
+    coef[layout.C_FRICTION_ROT] = model.friction_rotational
+    coef[layout.C_INERTIA] = model.inertia
+    coef[layout.C_DT] = run.dt
+    coef[layout.C_SKIN] = run.skin
     return coef
 
 

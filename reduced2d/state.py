@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .kernels import integrate as kern
+from .kernels import layout
 from .kernels import placement
 from .kernels.neighbours import neighbour_list
 from .kernels.overlap import max_overlap
@@ -111,12 +112,12 @@ def random_placement(model: ModelParams, rng: np.random.Generator, max_iteration
     phi = rng.uniform(0.0, 2.0 * np.pi, n)
     pos = np.column_stack([r * np.cos(phi), r * np.sin(phi)])
     theta = rng.uniform(-np.pi, np.pi, n)
-    coef = np.zeros(kern.N_COEF)
-    coef[kern.C_HALF_CORE] = h
-    coef[kern.C_RADIUS] = radius
-    coef[kern.C_STIFFNESS] = 1.0
-    coef[kern.C_WALL_STIFFNESS] = 1.0
-    coef[kern.C_INERTIA] = 1.0
+    coef = np.zeros(layout.N_COEF)
+    coef[layout.C_HALF_CORE] = h
+    coef[layout.C_RADIUS] = radius
+    coef[layout.C_STIFFNESS] = 1.0
+    coef[layout.C_WALL_STIFFNESS] = 1.0
+    coef[layout.C_INERTIA] = 1.0
     zeros2, zeros1, noise = np.zeros((n, 2)), np.zeros(n), np.zeros((n, 3))
     acc, alpha = np.empty((n, 2)), np.empty(n)
     cutoff, half_width = 2.0 * h + 1.0, radius + h + 1.0

@@ -6,10 +6,10 @@ import numba
 import numpy as np
 import pytest
 
-from reduced2d.kernels import engine
+from reduced2d.kernels import engine, neighbours
 from reduced2d.kernels import integrate as kern
-from reduced2d.kernels.forces import rod_contact
-from reduced2d.kernels.geometry import closest_points
+from reduced2d.kernels.forces import pair_entry
+from reduced2d.kernels.geometry import PARALLEL_SIN2, closest_points
 from reduced2d.params import ModelParams, RunParams
 from reduced2d.simulation import Simulation, coefficients
 from reduced2d.state import initial_state
@@ -95,7 +95,7 @@ def test_sorted_list_equals_brute_force():
     assert np.array_equal(slot_of[perm], np.arange(n))
     assert np.array_equal(body[:, :2], pos[perm])
     # slots in cell order, rods of one cell by index
-    n_cells, size = engine._grid(half, cutoff)
+    n_cells, size = neighbours.grid(half, cutoff)
     cell = (np.floor((pos[perm, 1] + half) / size) * n_cells + np.floor((pos[perm, 0] + half) / size))
     assert np.all(np.diff(cell) >= 0)
     same = np.diff(cell) == 0
@@ -112,19 +112,98 @@ def test_sorted_list_equals_brute_force():
 
 
 @numba.njit(error_model="numpy", cache=True)
+def _clamp(x, lo, hi):
+    return lo if x < lo else (hi if x > hi else x)
+
+
+@numba.njit(error_model="numpy", cache=True)
+def _closest_points_with_branches(ax, ay, ux, uy, h1, bx, by, vx, vy, h2):
+    """The closest-point algorithm written case by case (the oracle of the branch-free one)."""
+    wx = ax - bx
+    wy = ay - by
+    c = ux * vx + uy * vy
+    e = ux * wx + uy * wy
+    f = vx * wx + vy * wy
+    denom = 1.0 - c * c
+    if denom > PARALLEL_SIN2:
+        s = _clamp((c * f - e) / denom, -h1, h1)
+    else:
+        lo = max(-h1, -e - h2)
+        hi = min(h1, -e + h2)
+        if lo <= hi:
+            s = 0.5 * (lo + hi)
+        elif -e - h2 > h1:
+            s = h1
+        else:
+            s = -h1
+    t = f + s * c
+    if t < -h2:
+        t = -h2
+        s = _clamp(t * c - e, -h1, h1)
+    elif t > h2:
+        t = h2
+        s = _clamp(t * c - e, -h1, h1)
+    return s, t
+
+
+@numba.njit(error_model="numpy", cache=True)
+def _rod_contact_with_branches(xa, ya, ua_x, ua_y, vxa, vya, wa, xb, yb, ub_x, ub_y, vxb, vyb, wb,
+                               h, stiffness, damping, mu, tangential_damping):
+    """The contact law written case by case, as the reference kernels first had it."""
+    s, t = _closest_points_with_branches(xa, ya, ua_x, ua_y, h, xb, yb, ub_x, ub_y, h)
+    pax = xa + s * ua_x
+    pay = ya + s * ua_y
+    pbx = xb + t * ub_x
+    pby = yb + t * ub_y
+    dx = pax - pbx
+    dy = pay - pby
+    dist2 = dx * dx + dy * dy
+    if dist2 >= 1.0:
+        return 0.0, 0.0, 0.0, 0.0
+    dist = math.sqrt(dist2)
+    if dist > 1e-12:
+        nx = dx / dist
+        ny = dy / dist
+    else:
+        nx = -ua_y
+        ny = ua_x
+    cx = 0.5 * (pax + pbx)
+    cy = 0.5 * (pay + pby)
+    rvx = (vxa - wa * (cy - ya)) - (vxb - wb * (cy - yb))
+    rvy = (vya + wa * (cx - xa)) - (vyb + wb * (cx - xb))
+    vn = rvx * nx + rvy * ny
+    overlap = 1.0 - dist
+    force = math.sqrt(overlap) * (stiffness * overlap + damping * -vn)
+    fn = force if force > 0.0 else 0.0
+    fx = fn * nx
+    fy = fn * ny
+    tvx = rvx - vn * nx
+    tvy = rvy - vn * ny
+    slip = math.sqrt(tvx * tvx + tvy * tvy)
+    if slip > 0.0 and fn > 0.0:
+        viscous = tangential_damping * slip
+        cap = mu * fn
+        ft = (viscous if viscous < cap else cap) / slip
+        fx -= ft * tvx
+        fy -= ft * tvy
+    return fx, fy, cx, cy
+
+
+@numba.njit(error_model="numpy", cache=True)
 def _both_closest(pts, h):
     out = np.empty((pts.shape[0], 4))
     for k in range(pts.shape[0]):
         p = pts[k]
-        s, t = closest_points(p[0], p[1], p[2], p[3], h, p[4], p[5], p[6], p[7], h)
-        s2, t2 = engine.closest_points_branchless(p[0], p[1], p[2], p[3], h, p[4], p[5], p[6], p[7], h)
+        s, t = _closest_points_with_branches(p[0], p[1], p[2], p[3], h, p[4], p[5], p[6], p[7], h)
+        s2, t2 = closest_points(p[0], p[1], p[2], p[3], h, p[4], p[5], p[6], p[7], h)
         out[k, 0], out[k, 1], out[k, 2], out[k, 3] = s, t, s2, t2
     return out
 
 
 @numba.njit(error_model="numpy", cache=True)
 def _both_contacts(pts, h, k_n, g_n, mu, g_t):
-    """Reference pair entry (as in integrate._pair_forces) and the branch-free one."""
+    """The pair entry written case by case (as the reference kernels first had it) and the
+    branch-free one that every kernel now uses."""
     reach2 = (2.0 * h + 1.0) ** 2
     out = np.empty((pts.shape[0], 8))
     for k in range(pts.shape[0]):
@@ -134,16 +213,16 @@ def _both_contacts(pts, h, k_n, g_n, mu, g_t):
         if dx * dx + dy * dy >= reach2:
             out[k, 0:4] = 0.0
         else:
-            fx, fy, cx, cy = rod_contact(p[0], p[1], p[2], p[3], p[4], p[5], p[6],
-                                         p[7], p[8], p[9], p[10], p[11], p[12], p[13],
-                                         h, k_n, g_n, mu, g_t)
+            fx, fy, cx, cy = _rod_contact_with_branches(p[0], p[1], p[2], p[3], p[4], p[5], p[6],
+                                                        p[7], p[8], p[9], p[10], p[11], p[12], p[13],
+                                                        h, k_n, g_n, mu, g_t)
             out[k, 0] = fx
             out[k, 1] = fy
             out[k, 2] = (cx - p[0]) * fy - (cy - p[1]) * fx
             out[k, 3] = (cy - p[8]) * fx - (cx - p[7]) * fy
-        r = engine.contact_terms(p[0], p[1], p[2], p[3], p[4], p[5], p[6],
-                                 p[7], p[8], p[9], p[10], p[11], p[12], p[13],
-                                 h, reach2, k_n, g_n, mu, g_t)
+        r = pair_entry(p[0], p[1], p[2], p[3], p[4], p[5], p[6],
+                       p[7], p[8], p[9], p[10], p[11], p[12], p[13],
+                       h, reach2, k_n, g_n, mu, g_t)
         out[k, 4], out[k, 5], out[k, 6], out[k, 7] = r
     return out
 

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from reduced2d.kernels import integrate as kern
-from reduced2d.kernels.neighbours import cell_list, neighbour_list
+from reduced2d.kernels.neighbours import neighbour_list, spatial_order
 from reduced2d.params import ModelParams, RunParams
 from reduced2d.simulation import SERIAL_BELOW, Simulation, coefficients
 from reduced2d.state import initial_state
@@ -23,13 +23,17 @@ def test_neighbour_list_equals_brute_force():
         assert list(first[incoming]) == [k for k in range(i) if d[i, k] < 2.6]
 
 
-def test_cell_list_is_a_partition():
+def test_spatial_order_is_a_partition_by_cell_in_index_order():
     rng = np.random.default_rng(1)
     pos = rng.uniform(-5, 5, (300, 2))
-    cell_of, start, order = cell_list(pos, -5.0, 1.0, 10)
-    assert sorted(order) == list(range(300))
+    perm, src, start, cell = spatial_order(pos, np.arange(300), 5.0, 1.0)
+    assert sorted(perm) == list(range(300)) and np.array_equal(perm, src)
+    ix = np.clip(np.floor(pos[:, 0] + 5.0), 0, 9).astype(int)
+    iy = np.clip(np.floor(pos[:, 1] + 5.0), 0, 9).astype(int)
     for k in range(100):
-        assert np.all(cell_of[order[start[k]:start[k + 1]]] == k)
+        rods = perm[start[k]:start[k + 1]]
+        assert np.all(iy[rods] * 10 + ix[rods] == k) and np.all(cell[start[k]:start[k + 1]] == k)
+        assert list(rods) == sorted(rods)
 
 
 @pytest.fixture(scope="module")

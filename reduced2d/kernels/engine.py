@@ -21,16 +21,17 @@ kick-drift update and the new axis. Both passes are split into one contiguous ch
 thread, of equal numbers of pairs (1) and of equal estimated work (2).
 """
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import prange
 
-from ._jit import jit_inline, jit_kernel, jit_kernel_parallel
-from .forces import wall_contact
-from .geometry import PARALLEL_SIN2, _clamp
-from .integrate import (C_DAMPING, C_DRIVE, C_DRIVE_STD, C_DT, C_FRICTION_PAR, C_FRICTION_PERP,
-                        C_FRICTION_ROT, C_HALF_CORE, C_INERTIA, C_MU, C_PERP_STD, C_RADIUS, C_SKIN,
-                        C_STIFFNESS, C_TANGENTIAL, C_TORQUE_STD, C_WALL_STIFFNESS)
+from ._jit import jit_parallel, jit_serial
+from .forces import pair_entry, wall_contact
+from .neighbours import grid, scan_cells, spatial_order
+from .layout import (C_DAMPING, C_DRIVE, C_DRIVE_STD, C_DT, C_FRICTION_PAR, C_FRICTION_PERP,
+                     C_FRICTION_ROT, C_HALF_CORE, C_INERTIA, C_MU, C_PERP_STD, C_RADIUS, C_SKIN,
+                     C_STIFFNESS, C_TANGENTIAL, C_TORQUE_STD, C_WALL_STIFFNESS)
 
 B_X, B_Y, B_UX, B_UY, B_VX, B_VY, B_W, B_TH = 0, 1, 2, 3, 4, 5, 6, 7
 BODY_WIDTH = 8
@@ -39,92 +40,12 @@ BODY_WIDTH = 8
 ROD_WEIGHT = 12
 
 
-@jit_inline
-def closest_points_branchless(ax, ay, ux, uy, h1, bx, by, vx, vy, h2):
-    """:func:`.geometry.closest_points` with every case computed and the answer selected
-    (same values, bit for bit); only selects, no jumps, so a loop over pairs can vectorise."""
-    wx = ax - bx
-    wy = ay - by
-    c = ux * vx + uy * vy
-    e = ux * wx + uy * wy
-    f = vx * wx + vy * wy
-    denom = 1.0 - c * c
-    s_gen = _clamp((c * f - e) / denom, -h1, h1)   # inf or nan when parallel: not selected
-    lo = max(-h1, -e - h2)
-    hi = min(h1, -e + h2)
-    s_far = h1 if -e - h2 > h1 else -h1
-    s_par = 0.5 * (lo + hi) if lo <= hi else s_far
-    s = s_gen if denom > PARALLEL_SIN2 else s_par
-    t = f + s * c
-    below = t < -h2
-    above = t > h2
-    t_end = -h2 if below else h2
-    s_end = _clamp(t_end * c - e, -h1, h1)
-    clamped = below | above
-    return (s_end if clamped else s), (t_end if clamped else t)
-
-
-@jit_inline
-def contact_terms(xa, ya, ua_x, ua_y, vxa, vya, wa, xb, yb, ub_x, ub_y, vxb, vyb, wb,
-                  h, reach2, stiffness, damping, mu, tangential_damping):
-    """The pair entry of the reference ``_pair_forces`` (rod a has the smaller original index):
-    force on a (fx, fy), torque on a, torque on b. The same floating-point operations as
-    :func:`.forces.rod_contact`, every case computed and the answer selected, with zeros of
-    the same signs without contact."""
-    ddx = xb - xa
-    ddy = yb - ya
-    near = ddx * ddx + ddy * ddy < reach2
-    s, t = closest_points_branchless(xa, ya, ua_x, ua_y, h, xb, yb, ub_x, ub_y, h)
-    pax = xa + s * ua_x
-    pay = ya + s * ua_y
-    pbx = xb + t * ub_x
-    pby = yb + t * ub_y
-    dx = pax - pbx
-    dy = pay - pby
-    dist2 = dx * dx + dy * dy
-    touch = not (dist2 >= 1.0)
-    dist = math.sqrt(dist2)
-    apart = dist > 1e-12
-    nx = dx / dist if apart else -ua_y
-    ny = dy / dist if apart else ua_x
-    cx = 0.5 * (pax + pbx)
-    cy = 0.5 * (pay + pby)
-    rvx = (vxa - wa * (cy - ya)) - (vxb - wb * (cy - yb))
-    rvy = (vya + wa * (cx - xa)) - (vyb + wb * (cx - xb))
-    vn = rvx * nx + rvy * ny
-    overlap = 1.0 - dist
-    root = math.sqrt(overlap)                      # nan without contact: not selected
-    force = root * (stiffness * overlap + damping * -vn)
-    fn = force if force > 0.0 else 0.0
-    fx = fn * nx
-    fy = fn * ny
-    tvx = rvx - vn * nx
-    tvy = rvy - vn * ny
-    slip = math.sqrt(tvx * tvx + tvy * tvy)
-    viscous = tangential_damping * slip
-    cap = mu * fn
-    ft = (viscous if viscous < cap else cap) / slip
-    rubs = (slip > 0.0) & (fn > 0.0)
-    fx_r = fx - ft * tvx
-    fy_r = fy - ft * tvy
-    fx = fx_r if rubs else fx
-    fy = fy_r if rubs else fy
-    fx = fx if touch else 0.0
-    fy = fy if touch else 0.0
-    cx = cx if touch else 0.0
-    cy = cy if touch else 0.0
-    tq_a = (cx - xa) * fy - (cy - ya) * fx
-    tq_b = (cy - yb) * fx - (cx - xb) * fy
-    return ((fx if near else 0.0), (fy if near else 0.0),
-            (tq_a if near else 0.0), (tq_b if near else 0.0))
-
-
 #: Pairs per block of the pair pass: gathered into contiguous arrays, then computed in one
 #: loop without branches (which the compiler turns into SIMD code).
 BLOCK = 128
 
 
-@jit_kernel
+@jit_serial
 def _pair_chunk(body, first, second, to_a, to_b, lo, hi, h, reach2, stiffness, damping, mu,
                 tangential, inc):
     g = np.empty((14, BLOCK))
@@ -149,22 +70,22 @@ def _pair_chunk(body, first, second, to_a, to_b, lo, hi, h, reach2, stiffness, d
             inc[p, 2] = out[3, k]
 
 
-@jit_kernel
+@jit_serial
 def _block(g, out, nb, h, reach2, stiffness, damping, mu, tangential):
     """Contacts of the ``nb`` gathered pairs of a block: ``g`` rows 0-6 rod a, 7-13 rod b
     (x, y, ux, uy, vx, vy, omega); ``out`` rows fx, fy, torque on a, torque on b."""
     for k in range(nb):
-        f0, f1, f2, f3 = contact_terms(g[0, k], g[1, k], g[2, k], g[3, k], g[4, k], g[5, k],
-                                       g[6, k], g[7, k], g[8, k], g[9, k], g[10, k], g[11, k],
-                                       g[12, k], g[13, k], h, reach2, stiffness, damping, mu,
-                                       tangential)
+        f0, f1, f2, f3 = pair_entry(g[0, k], g[1, k], g[2, k], g[3, k], g[4, k], g[5, k],
+                                    g[6, k], g[7, k], g[8, k], g[9, k], g[10, k], g[11, k],
+                                    g[12, k], g[13, k], h, reach2, stiffness, damping, mu,
+                                    tangential)
         out[0, k] = f0
         out[1, k] = f1
         out[2, k] = f2
         out[3, k] = f3
 
 
-@jit_kernel_parallel
+@jit_parallel
 def pair_forces(body, first, second, to_a, to_b, bounds, coef, inc):
     """Pass (1), chunk c covering pairs ``bounds[c]:bounds[c+1]``: for pair m of slots
     a = ``first[m]`` (smaller original index) and b = ``second[m]``, the force on a and the
@@ -177,7 +98,7 @@ def pair_forces(body, first, second, to_a, to_b, bounds, coef, inc):
                     coef[C_STIFFNESS], coef[C_DAMPING], coef[C_MU], coef[C_TANGENTIAL], inc)
 
 
-@jit_kernel
+@jit_serial
 def _rod_chunk(body, noise, ref, coef, inc_start, inc, contacts, lo, hi):
     """Pass (2) for slots ``lo:hi``: the same operations, in the same order, as the reference
     ``_gather`` and ``_kick_drift``. Returns the largest distance a point of one of these rods
@@ -256,7 +177,7 @@ def _rod_chunk(body, noise, ref, coef, inc_start, inc, contacts, lo, hi):
     return moved
 
 
-@jit_kernel_parallel
+@jit_parallel
 def rod_pass(body, noise, ref, coef, inc_start, inc, contacts, bounds, moved):
     """Pass (2) over slot chunks ``bounds[c]:bounds[c+1]``; ``moved[c]`` gets the chunk's
     largest displacement since the build (see :func:`.integrate.advance`)."""
@@ -265,88 +186,7 @@ def rod_pass(body, noise, ref, coef, inc_start, inc, contacts, bounds, moved):
                               bounds[c + 1])
 
 
-@jit_kernel
-def _grid(half_width, cutoff):
-    n_cells = max(int(math.floor(2.0 * half_width / cutoff)), 1)
-    return n_cells, 2.0 * half_width / n_cells
-
-
-@jit_inline
-def _cell(x, y, origin, cell_size, n_cells):
-    cx = int(math.floor((x - origin) / cell_size))
-    cy = int(math.floor((y - origin) / cell_size))
-    cx = min(max(cx, 0), n_cells - 1)
-    cy = min(max(cy, 0), n_cells - 1)
-    return cy * n_cells + cx
-
-
-@jit_kernel
-def spatial_order(body, slot_of, half_width, cutoff):
-    """The new slot order of the rods: by grid cell (row-major; cells of side at least
-    ``cutoff`` over ``[-half_width, half_width]^2``), the rods of a cell by increasing original
-    index. ``slot_of[i]`` is the current slot of rod i. Returns ``(perm, src, cell_start, cell)``:
-    new slot s holds rod ``perm[s]``, now at slot ``src[s]``; the rods of cell k fill the new
-    slots ``cell_start[k]:cell_start[k+1]``; ``cell[s]`` is the cell of new slot s."""
-    n = body.shape[0]
-    n_cells, cell_size = _grid(half_width, cutoff)
-    cell = np.empty(n, np.int64)
-    counts = np.zeros(n_cells * n_cells + 1, np.int64)
-    for s in range(n):
-        k = _cell(body[s, B_X], body[s, B_Y], -half_width, cell_size, n_cells)
-        cell[s] = k
-        counts[k + 1] += 1
-    cell_start = np.cumsum(counts)
-    fill = cell_start[:-1].copy()
-    perm = np.empty(n, np.int64)
-    src = np.empty(n, np.int64)
-    for i in range(n):
-        s = slot_of[i]
-        k = cell[s]
-        perm[fill[k]] = i
-        src[fill[k]] = s
-        fill[k] += 1
-    return perm, src, cell_start, cell[src]
-
-
-@jit_kernel_parallel
-def _scan(body, perm, cell, cell_start, n_cells, cut2, fill, row_start, second):
-    """Partners b of every slot a with ``perm[b] > perm[a]`` within the cutoff: counted into
-    ``row_start[a + 1]`` (``fill`` False) or written into ``second`` from ``row_start[a]``,
-    sorted by original index (``fill`` True)."""
-    n = body.shape[0]
-    for a in prange(n):
-        xa = body[a, B_X]
-        ya = body[a, B_Y]
-        ia = perm[a]
-        k = cell[a]
-        kx = k % n_cells
-        ky = k // n_cells
-        c = row_start[a] if fill else 0
-        for qy in range(max(ky - 1, 0), min(ky + 2, n_cells)):
-            q0 = qy * n_cells + max(kx - 1, 0)
-            q1 = qy * n_cells + min(kx + 2, n_cells)
-            for b in range(cell_start[q0], cell_start[q1]):
-                dx = body[b, B_X] - xa
-                dy = body[b, B_Y] - ya
-                if perm[b] > ia and dx * dx + dy * dy < cut2:
-                    if fill:
-                        second[c] = b
-                    c += 1
-        if not fill:
-            row_start[a + 1] = c
-            continue
-        lo = row_start[a]
-        for p in range(lo + 1, c):
-            v = second[p]
-            key = perm[v]
-            r = p - 1
-            while r >= lo and perm[second[r]] > key:
-                second[r + 1] = second[r]
-                r -= 1
-            second[r + 1] = v
-
-
-@jit_kernel
+@jit_serial
 def _chunks(weights_start, n_chunks):
     """Bounds of ``n_chunks`` contiguous ranges of items of about equal total weight, given the
     cumulative weights ``weights_start`` (length items + 1, starting at 0)."""
@@ -362,7 +202,7 @@ def _chunks(weights_start, n_chunks):
     return bounds
 
 
-@jit_kernel
+@jit_serial
 def work_split(inc_start, n_chunks):
     """Chunk bounds of the pair pass (equal numbers of pairs) and of the rod pass (equal
     ``ROD_WEIGHT`` per rod plus one per incident entry)."""
@@ -377,7 +217,7 @@ def work_split(inc_start, n_chunks):
     return pair_bounds, _chunks(weights, n_chunks)
 
 
-@jit_kernel
+@jit_serial
 def incident_slots(row_start, first, rev_start, rev):
     """Where the pass (1) results go: rod a's entries are ``inc_start[a]:inc_start[a+1]``,
     first its pairs with rods of smaller original index (from ``rev``), then those with rods of
@@ -397,7 +237,7 @@ def incident_slots(row_start, first, rev_start, rev):
     return inc_start, to_a, to_b
 
 
-@jit_kernel
+@jit_serial
 def build_list(body, slot_of, half_width, cutoff):
     """Re-sort the slots (``body`` and ``slot_of`` are permuted in place) and build the half
     Verlet list in the new slots. Returns ``(perm, src, row_start, first, second, rev_start,
@@ -412,15 +252,15 @@ def build_list(body, slot_of, half_width, cutoff):
         for q in range(BODY_WIDTH):
             body[s, q] = old[src[s], q]
         slot_of[perm[s]] = s
-    n_cells, _ = _grid(half_width, cutoff)
+    n_cells, _ = grid(half_width, cutoff)
     row_start = np.zeros(n + 1, np.int64)
     second = np.empty(0, np.int32)
     cut2 = cutoff * cutoff
-    _scan(body, perm, cell, cell_start, n_cells, cut2, False, row_start, second)
+    scan_cells(body, perm, cell, cell_start, n_cells, cut2, False, row_start, second)
     row_start = np.cumsum(row_start)
     m_total = row_start[n]
     second = np.empty(m_total, np.int32)
-    _scan(body, perm, cell, cell_start, n_cells, cut2, True, row_start, second)
+    scan_cells(body, perm, cell, cell_start, n_cells, cut2, True, row_start, second)
     first = np.empty(m_total, np.int32)
     counts = np.zeros(n + 1, np.int64)
     for a in range(n):
@@ -439,14 +279,30 @@ def build_list(body, slot_of, half_width, cutoff):
     return perm, src, row_start, first, second, rev_start, rev
 
 
+class SlotList(NamedTuple):
+    """The Verlet list in sorted slots that :func:`advance` keeps between calls: slot s holds
+    rod ``perm[s]``, rod i sits in slot ``slot_of[i]``; ``inc_start``, ``first``, ``second``,
+    ``to_a``, ``to_b`` the pairs and incident slots of :func:`build_list` and
+    :func:`incident_slots`; ``ref`` (N, 3) the slot positions and angles at the build."""
+
+    perm: np.ndarray
+    slot_of: np.ndarray
+    inc_start: np.ndarray
+    first: np.ndarray
+    second: np.ndarray
+    to_a: np.ndarray
+    to_b: np.ndarray
+    ref: np.ndarray
+
+
 def empty_list():
     """A list that makes the next :func:`advance` build one."""
     i64 = np.zeros(0, np.int64)
     i32 = np.zeros(0, np.int32)
-    return (i64, i64, i64, i32, i32, i32, i32, np.zeros((0, 3)))
+    return SlotList(i64, i64, i64, i32, i32, i32, i32, np.zeros((0, 3)))
 
 
-@jit_kernel
+@jit_serial
 def _load(pos, vel, theta, omega, noise, perm, body, noise_s):
     for s in range(perm.shape[0]):
         i = perm[s]
@@ -463,7 +319,7 @@ def _load(pos, vel, theta, omega, noise, perm, body, noise_s):
         noise_s[s, 2] = noise[i, 2]
 
 
-@jit_kernel
+@jit_serial
 def _store(body, perm, pos, vel, theta, omega):
     for s in range(perm.shape[0]):
         i = perm[s]
@@ -475,7 +331,7 @@ def _store(body, perm, pos, vel, theta, omega):
         theta[i] = body[s, B_TH]
 
 
-@jit_kernel
+@jit_serial
 def _reference(body, ref):
     for s in range(body.shape[0]):
         ref[s, 0] = body[s, B_X]
@@ -483,7 +339,7 @@ def _reference(body, ref):
         ref[s, 2] = body[s, B_TH]
 
 
-@jit_kernel
+@jit_serial
 def _rebuild(body, slot_of, half_width, cutoff):
     perm, src, row_start, first, second, rev_start, rev = build_list(body, slot_of, half_width,
                                                                      cutoff)
@@ -491,16 +347,13 @@ def _rebuild(body, slot_of, half_width, cutoff):
     return perm, src, inc_start, first, second, to_a, to_b
 
 
-@jit_kernel
+@jit_serial
 def advance(pos, vel, theta, omega, noise, coef, n_steps, contacts, nlist, n_chunks):
     """Advance the state in place by ``n_steps`` steps with the noise held fixed; the same
     results, bit for bit, as :func:`.integrate.advance`.
 
-    ``nlist`` is the list returned by the previous call (or :func:`empty_list`, or a list for
-    another number of rods, to force a build): ``(perm, slot_of, inc_start, first, second,
-    to_a, to_b, ref)``: slot s holds rod ``perm[s]``, rod i sits in slot ``slot_of[i]``; the
-    pairs and incident slots of :func:`build_list` and :func:`incident_slots`; ``ref`` (N, 3)
-    the slot positions and angles at the build. The list is rebuilt, and the slots re-sorted,
+    ``nlist`` is the :class:`SlotList` returned by the previous call (or :func:`empty_list`,
+    or a list for another number of rods, to force a build). The list is rebuilt, and the slots re-sorted,
     whenever a point of some rod may have moved by half the skin since the build. Each pass is
     split into ``n_chunks`` pieces (pass the number of threads); the results do not depend on
     it. Returns the list.
@@ -544,4 +397,4 @@ def advance(pos, vel, theta, omega, noise, coef, n_steps, contacts, nlist, n_chu
             if inc.shape[0] < inc_start[n]:
                 inc = np.empty((inc_start[n] + inc_start[n] // 8, 3))
     _store(body, perm, pos, vel, theta, omega)
-    return perm, slot_of, inc_start, first, second, to_a, to_b, ref
+    return SlotList(perm, slot_of, inc_start, first, second, to_a, to_b, ref)

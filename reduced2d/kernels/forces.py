@@ -45,9 +45,14 @@ def rod_contact(xa, ya, ua_x, ua_y, vxa, vya, wa, xb, yb, ub_x, ub_y, vxb, vyb, 
 
     Rods: centres (x, y), unit axes u, velocities v (d/t0), angular velocities w (1/t0);
     both of core half-length ``half_core`` and diameter 1. Virtual spheres of diameter 1 sit
-    at the closest points of the two axes. Returns ``(fx, fy, cx, cy)``: the force on a (m g)
-    and the contact point, midway between the two closest points; ``fx = fy = 0`` without
-    contact. The force on b is exactly ``(-fx, -fy)`` at the same point.
+    at the closest points of the two axes: a Hertz spring-dashpot along their line of
+    centres and dynamic Coulomb friction across it. Returns ``(fx, fy, cx, cy)``: the force
+    on a (m g) and the contact point, midway between the two closest points; all four zero
+    without contact. The force on b is exactly ``(-fx, -fy)`` at the same point.
+
+    Written without branches (every case computed, the answer selected) so that the
+    production engine's loop over pairs vectorises; the same function serves the reference
+    kernels, the production engine and the tests.
     """
     s, t = closest_points(xa, ya, ua_x, ua_y, half_core, xb, yb, ub_x, ub_y, half_core)
     pax = xa + s * ua_x
@@ -57,32 +62,48 @@ def rod_contact(xa, ya, ua_x, ua_y, vxa, vya, wa, xb, yb, ub_x, ub_y, vxb, vyb, 
     dx = pax - pbx
     dy = pay - pby
     dist2 = dx * dx + dy * dy
-    if dist2 >= 1.0:
-        return 0.0, 0.0, 0.0, 0.0
+    touch = not (dist2 >= 1.0)
     dist = math.sqrt(dist2)
-    if dist > 1e-12:
-        nx = dx / dist
-        ny = dy / dist
-    else:  # axes cross: push a along its own normal
-        nx = -ua_y
-        ny = ua_x
+    apart = dist > 1e-12
+    nx = dx / dist if apart else -ua_y             # axes cross: push a along its own normal
+    ny = dy / dist if apart else ua_x
     cx = 0.5 * (pax + pbx)
     cy = 0.5 * (pay + pby)
     # velocities of the material points of a and b at the contact point
     rvx = (vxa - wa * (cy - ya)) - (vxb - wb * (cy - yb))
     rvy = (vya + wa * (cx - xa)) - (vyb + wb * (cx - xb))
     vn = rvx * nx + rvy * ny
-    fn = hertz_normal_force(1.0 - dist, -vn, stiffness, damping)
+    fn = hertz_normal_force(1.0 - dist, -vn, stiffness, damping)   # nan without contact: not selected
     fx = fn * nx
     fy = fn * ny
     tvx = rvx - vn * nx
     tvy = rvy - vn * ny
     slip = math.sqrt(tvx * tvx + tvy * tvy)
-    if slip > 0.0 and fn > 0.0:
-        ft = coulomb_friction_magnitude(slip, fn, mu, tangential_damping) / slip
-        fx -= ft * tvx
-        fy -= ft * tvy
-    return fx, fy, cx, cy
+    ft = coulomb_friction_magnitude(slip, fn, mu, tangential_damping) / slip
+    rubs = (slip > 0.0) & (fn > 0.0)
+    fx_r = fx - ft * tvx
+    fy_r = fy - ft * tvy
+    fx = fx_r if rubs else fx
+    fy = fy_r if rubs else fy
+    return ((fx if touch else 0.0), (fy if touch else 0.0), (cx if touch else 0.0),
+            (cy if touch else 0.0))
+
+
+@jit_inline
+def pair_entry(xa, ya, ua_x, ua_y, vxa, vya, wa, xb, yb, ub_x, ub_y, vxb, vyb, wb,
+               half_core, reach2, stiffness, damping, mu, tangential_damping):
+    """What a listed pair (a, b) contributes, rod a the one of smaller original index: the
+    force on a (fx, fy), the torque on a and the torque on b (about their centres); zeros
+    when the centres are at least sqrt(reach2) apart or the rods do not touch."""
+    ddx = xb - xa
+    ddy = yb - ya
+    near = ddx * ddx + ddy * ddy < reach2
+    fx, fy, cx, cy = rod_contact(xa, ya, ua_x, ua_y, vxa, vya, wa, xb, yb, ub_x, ub_y, vxb, vyb, wb,
+                                 half_core, stiffness, damping, mu, tangential_damping)
+    tq_a = (cx - xa) * fy - (cy - ya) * fx
+    tq_b = (cy - yb) * fx - (cx - xb) * fy
+    return ((fx if near else 0.0), (fy if near else 0.0),
+            (tq_a if near else 0.0), (tq_b if near else 0.0))
 
 
 @jit_inline

@@ -21,6 +21,9 @@ def closest_points(ax, ay, ux, uy, h1, bx, by, vx, vy, h2):
     ``u`` and ``v`` are unit vectors; ``s`` lies in ``[-h1, h1]`` and ``t`` in ``[-h2, h2]``.
     For parallel axes whose projections overlap, the points are taken at the middle of the
     overlap, so that a side-by-side contact exerts no spurious torque.
+
+    Written without branches: every case is computed and the answer selected (selects only,
+    no jumps), so that a loop over pairs vectorises; the unselected cases may be inf or nan.
     """
     wx = ax - bx
     wy = ay - by
@@ -28,23 +31,17 @@ def closest_points(ax, ay, ux, uy, h1, bx, by, vx, vy, h2):
     e = ux * wx + uy * wy
     f = vx * wx + vy * wy
     denom = 1.0 - c * c
-    if denom > PARALLEL_SIN2:
-        s = _clamp((c * f - e) / denom, -h1, h1)
-    else:
-        # parallel: b projects to -e on axis 1; segment 2 covers [-e - h2, -e + h2] there
-        lo = max(-h1, -e - h2)
-        hi = min(h1, -e + h2)
-        if lo <= hi:
-            s = 0.5 * (lo + hi)
-        elif -e - h2 > h1:
-            s = h1
-        else:
-            s = -h1
+    s_gen = _clamp((c * f - e) / denom, -h1, h1)   # inf or nan when parallel: not selected
+    # parallel: b projects to -e on axis 1; segment 2 covers [-e - h2, -e + h2] there
+    lo = max(-h1, -e - h2)
+    hi = min(h1, -e + h2)
+    s_far = h1 if -e - h2 > h1 else -h1
+    s_par = 0.5 * (lo + hi) if lo <= hi else s_far
+    s = s_gen if denom > PARALLEL_SIN2 else s_par
     t = f + s * c
-    if t < -h2:
-        t = -h2
-        s = _clamp(t * c - e, -h1, h1)
-    elif t > h2:
-        t = h2
-        s = _clamp(t * c - e, -h1, h1)
-    return s, t
+    below = t < -h2
+    above = t > h2
+    t_end = -h2 if below else h2
+    s_end = _clamp(t_end * c - e, -h1, h1)
+    clamped = below | above
+    return (s_end if clamped else s), (t_end if clamped else t)

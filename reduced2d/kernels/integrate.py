@@ -8,7 +8,7 @@ State arrays (dimensionless): ``pos`` (N, 2) centres in d, ``vel`` (N, 2) in d/t
 (N,) axis angles in rad (the axis u = (cos, sin) points to the light end), ``omega`` (N,) in
 1/t0, ``noise`` (N, 3) unit Gaussian numbers held constant over the noise correlation time
 (axial drive, perpendicular drive, torque). Scalars come packed in ``coef`` (see the ``C_*``
-indices below). Mass 1, moment of inertia ``coef[C_INERTIA]``.
+indices of :mod:`.layout`). Mass 1, moment of inertia ``coef[C_INERTIA]``.
 
 Loop order of one step (kick-drift, i.e. semi-implicit Euler): forces from the state at
 step k, velocities updated with them, positions with the new velocities.
@@ -19,27 +19,11 @@ import numpy as np
 from numba import prange
 
 from ._jit import jit_parallel, jit_serial
-from .forces import rod_contact, wall_contact
+from .forces import pair_entry, wall_contact
+from .layout import (C_DAMPING, C_DRIVE, C_DRIVE_STD, C_DT, C_FRICTION_PAR, C_FRICTION_PERP,
+                     C_FRICTION_ROT, C_HALF_CORE, C_INERTIA, C_MU, C_PERP_STD, C_RADIUS, C_SKIN,
+                     C_STIFFNESS, C_TANGENTIAL, C_TORQUE_STD, C_WALL_STIFFNESS)
 from .neighbours import neighbour_list
-
-C_HALF_CORE = 0        # (A_r - 1) / 2, d
-C_RADIUS = 1           # container radius R, d
-C_STIFFNESS = 2        # Hertz stiffness k_n, m g d^-3/2
-C_DAMPING = 3          # Hertz damping g_n, m g t0 d^-3/2
-C_MU = 4               # rod-rod Coulomb coefficient
-C_TANGENTIAL = 5       # tangential regularisation g_t, m g t0 / d
-C_WALL_STIFFNESS = 6   # wall Hertz stiffness, m g d^-3/2
-C_DRIVE = 7            # mean axial drive F, m g
-C_DRIVE_STD = 8        # sqrt(V), m g
-C_PERP_STD = 9         # std of the perpendicular drive, m g
-C_TORQUE_STD = 10      # std of the random torque, m g d
-C_FRICTION_PAR = 11    # substrate friction along the axis, m / t0
-C_FRICTION_PERP = 12   # substrate friction across the axis, m / t0
-C_FRICTION_ROT = 13    # rotational substrate friction, m d^2 / t0
-C_INERTIA = 14         # moment of inertia, m d^2
-C_DT = 15              # time step, t0
-C_SKIN = 16            # Verlet skin, d
-N_COEF = 17
 
 
 @jit_parallel
@@ -63,22 +47,10 @@ def _pair_forces(pos, vel, omega, ux, uy, coef, row_start, neighbours, pair):
             j = neighbours[m]
             xj = pos[j, 0]
             yj = pos[j, 1]
-            dx = xj - xi
-            dy = yj - yi
-            if dx * dx + dy * dy >= reach2:
-                pair[m, 0] = 0.0
-                pair[m, 1] = 0.0
-                pair[m, 2] = 0.0
-                pair[m, 3] = 0.0
-                continue
-            fx, fy, cx, cy = rod_contact(
+            pair[m, 0], pair[m, 1], pair[m, 2], pair[m, 3] = pair_entry(
                 xi, yi, ux[i], uy[i], vel[i, 0], vel[i, 1], omega[i],
                 xj, yj, ux[j], uy[j], vel[j, 0], vel[j, 1], omega[j],
-                h, coef[C_STIFFNESS], coef[C_DAMPING], coef[C_MU], coef[C_TANGENTIAL])
-            pair[m, 0] = fx
-            pair[m, 1] = fy
-            pair[m, 2] = (cx - xi) * fy - (cy - yi) * fx
-            pair[m, 3] = (cy - yj) * fx - (cx - xj) * fy
+                h, reach2, coef[C_STIFFNESS], coef[C_DAMPING], coef[C_MU], coef[C_TANGENTIAL])
 
 
 @jit_parallel

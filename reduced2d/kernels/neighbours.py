@@ -1,77 +1,100 @@
-"""Cell lists and Verlet neighbour lists of rod centres (cost linear in N)."""
+"""The cell grid, the spatial order of rods by cell and the cell scan for neighbours (cost
+linear in N): the production engine's sorted-slot list and the reference kernels' Verlet
+list are both built with them."""
 import math
 
 import numpy as np
 
-from ._jit import jit_parallel, jit_serial
 from numba import prange
+
+from ._jit import jit_inline, jit_parallel, jit_serial
 
 
 @jit_serial
-def cell_list(pos, origin, cell_size, n_cells):
-    """Counting sort of rods into an ``n_cells x n_cells`` square grid.
+def grid(half_width, cutoff):
+    """(cells per side, cell side) of the square grid over ``[-half_width, half_width]^2``
+    whose cells are at least ``cutoff`` wide."""
+    n_cells = max(int(math.floor(2.0 * half_width / cutoff)), 1)
+    return n_cells, 2.0 * half_width / n_cells
 
-    ``pos``: (N, 2) centres (d). Returns ``cell_of`` (N,), ``start`` (n_cells^2 + 1,) and
-    ``order`` (N,): the rods of cell k are ``order[start[k]:start[k+1]]``, in index order.
-    Rods outside the grid are put in its border cells.
-    """
-    n = pos.shape[0]
-    cell_of = np.empty(n, np.int64)
+
+@jit_inline
+def _cell(x, y, origin, cell_size, n_cells):
+    """Row-major index of the cell holding (x, y); points outside go to the border cells."""
+    cx = int(math.floor((x - origin) / cell_size))
+    cy = int(math.floor((y - origin) / cell_size))
+    cx = min(max(cx, 0), n_cells - 1)
+    cy = min(max(cy, 0), n_cells - 1)
+    return cy * n_cells + cx
+
+
+@jit_serial
+def spatial_order(xy, slot_of, half_width, cutoff):
+    """The new slot order of the rods: by grid cell (row-major; cells of side at least
+    ``cutoff`` over ``[-half_width, half_width]^2``), the rods of a cell by increasing original
+    index. ``xy`` (N, >= 2): x, y of the rods in their current slots in the first two columns;
+    ``slot_of[i]`` is the current slot of rod i. Returns ``(perm, src, cell_start, cell)``:
+    new slot s holds rod ``perm[s]``, now at slot ``src[s]``; the rods of cell k fill the new
+    slots ``cell_start[k]:cell_start[k+1]``; ``cell[s]`` is the cell of new slot s."""
+    n = xy.shape[0]
+    n_cells, cell_size = grid(half_width, cutoff)
+    cell = np.empty(n, np.int64)
     counts = np.zeros(n_cells * n_cells + 1, np.int64)
-    for i in range(n):
-        cx = int(math.floor((pos[i, 0] - origin) / cell_size))
-        cy = int(math.floor((pos[i, 1] - origin) / cell_size))
-        cx = min(max(cx, 0), n_cells - 1)
-        cy = min(max(cy, 0), n_cells - 1)
-        k = cy * n_cells + cx
-        cell_of[i] = k
+    for s in range(n):
+        k = _cell(xy[s, 0], xy[s, 1], -half_width, cell_size, n_cells)
+        cell[s] = k
         counts[k + 1] += 1
-    start = np.cumsum(counts)
-    fill = start[:-1].copy()
-    order = np.empty(n, np.int64)
+    cell_start = np.cumsum(counts)
+    fill = cell_start[:-1].copy()
+    perm = np.empty(n, np.int64)
+    src = np.empty(n, np.int64)
     for i in range(n):
-        k = cell_of[i]
-        order[fill[k]] = i
+        s = slot_of[i]
+        k = cell[s]
+        perm[fill[k]] = i
+        src[fill[k]] = s
         fill[k] += 1
-    return cell_of, start, order
+    return perm, src, cell_start, cell[src]
 
 
 @jit_parallel
-def _scan_neighbours(pos, cutoff, cell_of, start, order, n_cells, fill, row_start, neighbours):
-    """One pass over the partners j > i of every rod i within ``cutoff``: without ``fill``,
-    write their number into ``row_start[i + 1]``; with ``fill``, write them, sorted, into
-    ``neighbours`` from ``row_start[i]`` on."""
-    n = pos.shape[0]
-    cut2 = cutoff * cutoff
-    for i in prange(n):
-        k = cell_of[i]
+def scan_cells(xy, perm, cell, cell_start, n_cells, cut2, fill, row_start, second):
+    """For rods in the slots of :func:`spatial_order` (``xy`` their x, y in the first two
+    columns, ``cell`` their cells): partners b of every slot a with ``perm[b] > perm[a]``
+    within the cutoff (squared: ``cut2``): counted into
+    ``row_start[a + 1]`` (``fill`` False) or written into ``second`` from ``row_start[a]``,
+    sorted by original index (``fill`` True)."""
+    n = xy.shape[0]
+    for a in prange(n):
+        xa = xy[a, 0]
+        ya = xy[a, 1]
+        ia = perm[a]
+        k = cell[a]
         kx = k % n_cells
         ky = k // n_cells
-        c = row_start[i] if fill else 0
+        c = row_start[a] if fill else 0
         for qy in range(max(ky - 1, 0), min(ky + 2, n_cells)):
-            for qx in range(max(kx - 1, 0), min(kx + 2, n_cells)):
-                q = qy * n_cells + qx
-                for m in range(start[q], start[q + 1]):
-                    j = order[m]
-                    dx = pos[j, 0] - pos[i, 0]
-                    dy = pos[j, 1] - pos[i, 1]
-                    if j > i and dx * dx + dy * dy < cut2:
-                        if fill:
-                            neighbours[c] = j
-                        c += 1
+            q0 = qy * n_cells + max(kx - 1, 0)
+            q1 = qy * n_cells + min(kx + 2, n_cells)
+            for b in range(cell_start[q0], cell_start[q1]):
+                dx = xy[b, 0] - xa
+                dy = xy[b, 1] - ya
+                if perm[b] > ia and dx * dx + dy * dy < cut2:
+                    if fill:
+                        second[c] = b
+                    c += 1
         if not fill:
-            row_start[i + 1] = c
+            row_start[a + 1] = c
             continue
-        # insertion sort of the row: the force sum then runs in index order, whenever the
-        # list was built, which keeps runs bit-for-bit reproducible
-        lo = row_start[i]
-        for a in range(lo + 1, c):
-            v = neighbours[a]
-            b = a - 1
-            while b >= lo and neighbours[b] > v:
-                neighbours[b + 1] = neighbours[b]
-                b -= 1
-            neighbours[b + 1] = v
+        lo = row_start[a]
+        for p in range(lo + 1, c):
+            v = second[p]
+            key = perm[v]
+            r = p - 1
+            while r >= lo and perm[second[r]] > key:
+                second[r + 1] = second[r]
+                r -= 1
+            second[r + 1] = v
 
 
 @jit_serial
@@ -98,17 +121,30 @@ def neighbour_list(pos, cutoff, half_width):
     ``pos``: (N, 2) centres (d) inside the square ``[-half_width, half_width]^2``.
     Returns ``(row_start, neighbours, rev_start, rev)``: the partners j > i of rod i are
     ``neighbours[row_start[i]:row_start[i+1]]``; the entries m of the pairs (k, i) with
-    k < i are ``rev[rev_start[i]:rev_start[i+1]]``, by increasing k.
+    k < i are ``rev[rev_start[i]:rev_start[i+1]]``, by increasing k. The same cell scan as
+    the production engine's (:func:`scan_cells`), in the rods' own order.
     """
-    n_cells = max(int(math.floor(2.0 * half_width / cutoff)), 1)
-    cell_size = 2.0 * half_width / n_cells
-    cell_of, start, order = cell_list(pos, -half_width, cell_size, n_cells)
     n = pos.shape[0]
+    n_cells, _ = grid(half_width, cutoff)
+    perm, src, cell_start, cell = spatial_order(pos, np.arange(n), half_width, cutoff)
+    xy = np.empty((n, 2))
+    for s in range(n):
+        xy[s, 0] = pos[src[s], 0]
+        xy[s, 1] = pos[src[s], 1]
+    slot_start = np.zeros(n + 1, np.int64)
+    found = np.empty(0, np.int64)
+    scan_cells(xy, perm, cell, cell_start, n_cells, cutoff * cutoff, False, slot_start, found)
+    slot_start = np.cumsum(slot_start)
+    found = np.empty(slot_start[n], np.int64)
+    scan_cells(xy, perm, cell, cell_start, n_cells, cutoff * cutoff, True, slot_start, found)
     row_start = np.zeros(n + 1, np.int64)
-    neighbours = np.empty(0, np.int64)
-    _scan_neighbours(pos, cutoff, cell_of, start, order, n_cells, False, row_start, neighbours)
+    for s in range(n):
+        row_start[perm[s] + 1] = slot_start[s + 1] - slot_start[s]
     row_start = np.cumsum(row_start)
-    neighbours = np.empty(row_start[-1], np.int64)
-    _scan_neighbours(pos, cutoff, cell_of, start, order, n_cells, True, row_start, neighbours)
+    neighbours = np.empty(row_start[n], np.int64)
+    for s in range(n):
+        i = perm[s]
+        for q in range(slot_start[s + 1] - slot_start[s]):
+            neighbours[row_start[i] + q] = perm[found[slot_start[s] + q]]
     rev_start, rev = _reverse(n, row_start, neighbours)
     return row_start, neighbours, rev_start, rev
