@@ -14,7 +14,6 @@ from rods_common.files import atomic_path
 
 from .params import ParameterError
 from .state import State
-from .trajectory import n_frames
 
 ARRAYS = ("pos", "vel", "theta", "omega", "noise")
 
@@ -25,6 +24,8 @@ def path_for(trajectory_path):
 
 
 def save(path, state: State, frames: int, config: dict):
+    """The checkpoint file: the state's arrays, step, noise step and random generator, the
+    number of trajectory frames that go with it and the run's configuration."""
     with atomic_path(path, ".tmp", fsync=True) as tmp, h5py.File(tmp, "w") as f:
         for name in ARRAYS:
             f.create_dataset(name, data=getattr(state, name))
@@ -55,14 +56,16 @@ def _load(path):
 
 
 class Checkpointer:
-    """Reporter saving an exact checkpoint (after the trajectory frame of the same step)."""
+    """Operation of a :class:`~reduced2d.simulation.Simulation` saving its exact checkpoint
+    with ``config``; attached after the trajectory writer, so that the frame of the same step
+    is on disk before the checkpoint that counts it."""
 
-    def __init__(self, path, writer, config):
-        self.path, self.writer, self.config = path, writer, config
+    def __init__(self, path, config):
+        self.path, self.config = path, config
         self.last_step = -1
 
     def __call__(self, sim):
         if sim.state.step == self.last_step:
             return
-        save(self.path, sim.state, n_frames(self.writer.f), self.config)
+        sim.save_checkpoint(self.path, self.config)
         self.last_step = sim.state.step

@@ -155,16 +155,12 @@ def _wall(args):
 
 
 def _info(path):
-    with trajectory.open_ours(path) as f:
-        steps = f["particles/rods/position/step"][()]
-        times = f["particles/rods/position/time"][:steps.shape[0]]
-        conf = json.loads(f["parameters"].attrs["config"])
-        return {"file": path, "n_rods": conf["model"]["n_rods"], "frames": int(steps.shape[0]),
+    with trajectory.Trajectory(path) as t:
+        conf, times = t.config, t.times
+        return {"file": path, "n_rods": conf["model"]["n_rods"], "frames": t.frames,
                 "first_time": float(times[0]) if times.size else None,
                 "last_time": float(times[-1]) if times.size else None,
-                "seed": int(f["parameters"].attrs["seed"]),
-                "versions": json.loads(f["parameters"].attrs["versions"]),
-                "parameters": conf}
+                "seed": t.seed, "versions": t.versions, "parameters": conf}
 
 
 def _print(result, as_json):

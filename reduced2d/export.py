@@ -11,7 +11,6 @@ thin rectangle of half-length (l - d)/2 rounded by d/2: OVITO rejects polygons o
 """
 from __future__ import annotations
 
-import json
 import os
 
 import numpy as np
@@ -53,10 +52,9 @@ def write_gsd(path, out, every: int = 1, overwrite: bool = False) -> int:
         raise ParameterError(f"--every must be >= 1 (got {every})")
     if os.path.exists(out) and not overwrite:
         raise FileExistsError(f"{out} exists; pass --overwrite to replace it")
-    with trajectory.open_ours(path) as f, atomic_path(out) as tmp:
-        model = json.loads(f["parameters"].attrs["config"])["model"]
-        rods = f["particles/rods"]
-        frames = range(0, trajectory.n_frames(f), every)
+    with trajectory.Trajectory(path) as traj, atomic_path(out) as tmp:
+        model, steps = traj.model, traj.steps
+        frames = range(0, traj.frames, every)
         if not frames:
             raise ParameterError(f"{path} has no frames")
         n, aspect = int(model["n_rods"]), float(model["aspect_ratio"])
@@ -64,7 +62,7 @@ def write_gsd(path, out, every: int = 1, overwrite: bool = False) -> int:
         with gsd.hoomd.open(tmp, "w") as g:
             for k in frames:
                 frame = gsd.hoomd.Frame()
-                frame.configuration.step = int(rods["position/step"][k])
+                frame.configuration.step = int(steps[k])
                 frame.configuration.dimensions = 2
                 frame.configuration.box = [side, side, 0.0, 0.0, 0.0, 0.0]
                 frame.particles.N = n
@@ -73,12 +71,12 @@ def write_gsd(path, out, every: int = 1, overwrite: bool = False) -> int:
                 frame.particles.type_shapes = [rod_shape(aspect)]
                 frame.particles.diameter = np.ones(n, dtype=np.float32)
                 frame.particles.position = np.zeros((n, 3), dtype=np.float32)
-                frame.particles.position[:, :2] = rods["position/value"][k]
+                frame.particles.position[:, :2] = traj.values("position")[k]
                 frame.particles.velocity = np.zeros((n, 3), dtype=np.float32)
-                frame.particles.velocity[:, :2] = rods["velocity/value"][k]
+                frame.particles.velocity[:, :2] = traj.values("velocity")[k]
                 frame.particles.orientation = orientation_quaternions(
-                    rods["angle/value"][k]).astype(np.float32)
+                    traj.values("angle")[k]).astype(np.float32)
                 frame.log["particles/angular_velocity"] = np.asarray(
-                    rods["angular_velocity/value"][k], dtype=np.float32)
+                    traj.values("angular_velocity")[k], dtype=np.float32)
                 g.append(frame)
     return len(frames)

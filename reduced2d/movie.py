@@ -6,7 +6,6 @@ Frames are read one at a time from the trajectory, so long runs do not fill the 
 """
 from __future__ import annotations
 
-import json
 import os
 import shutil
 import sys
@@ -103,23 +102,22 @@ def write_movie(trajectory_path, out_path, every=1, fps=20, dpi=100, progress=Tr
     writer, rc = movie_writer(out_path, fps)
     tmp = partial_path(out_path)
     try:
-        with trajectory.open_ours(trajectory_path) as f, matplotlib.rc_context({**STYLE, **rc}):
-            count = record(f, writer, tmp, every, dpi, progress)
+        with trajectory.Trajectory(trajectory_path) as traj, matplotlib.rc_context({**STYLE, **rc}):
+            count = record(traj, writer, tmp, every, dpi, progress)
         os.replace(tmp, out_path)
     finally:
         tmp.unlink(missing_ok=True)
     return count
 
 
-def record(f, writer, out_path, every, dpi, progress):
-    """Draw frames 0, every, 2 every, ... of the open trajectory ``f`` with ``writer`` into
-    ``out_path``; returns the number of frames."""
-    rods = f["particles/rods"]
-    times, positions, angles = rods["position/time"], rods["position/value"], rods["angle/value"]
-    frames = range(0, trajectory.n_frames(f), every)
+def record(traj, writer, out_path, every, dpi, progress):
+    """Draw frames 0, every, 2 every, ... of the open :class:`~reduced2d.trajectory.Trajectory`
+    ``traj`` with ``writer`` into ``out_path``; returns the number of frames."""
+    times, positions, angles = traj.times, traj.values("position"), traj.values("angle")
+    frames = range(0, traj.frames, every)
     if not frames:
-        raise ParameterError(f"{f.filename} has no frames")
-    model = trajectory_model(f)
+        raise ParameterError(f"{traj.path} has no frames")
+    model = traj.model
     fig, artist = rods_figure(positions[0], angles[0], model["radius"], model["aspect_ratio"],
                               run_title(model, (times[0], times[0])))
     fig.canvas.draw()
@@ -131,8 +129,3 @@ def record(f, writer, out_path, every, dpi, progress):
             fig.axes[0].set_title(run_title(model, (times[k], times[k])))
             writer.grab_frame()
     return len(frames)
-
-
-def trajectory_model(f):
-    """The "model" table of the configuration stored in the open trajectory ``f``."""
-    return json.loads(f["parameters"].attrs["config"])["model"]

@@ -1,7 +1,6 @@
 """Start, resume and summarise runs written to disk (trajectory + exact checkpoint)."""
 from __future__ import annotations
 
-import json
 import os
 import signal
 import threading
@@ -11,7 +10,6 @@ import numpy as np
 from tqdm import tqdm
 
 from . import checkpoint, trajectory
-from .config import from_config
 from .params import ModelParams, ParameterError, RunParams
 from .simulation import Simulation
 from .state import initial_state
@@ -42,12 +40,13 @@ class _StopFlag:
             signal.signal(s, handler)
 
 
-def _execute(sim: Simulation, f, config, path, end_step, progress):
-    writer = trajectory.TrajectoryWriter(f)
-    ckpt = checkpoint.Checkpointer(checkpoint.path_for(path), writer, config)
-    run = sim.run
-    reporters = [(run.steps("output_interval", run.output_interval), writer),
-                 (run.steps("checkpoint_interval", run.checkpoint_interval), ckpt)]
+def _execute(sim: Simulation, traj: trajectory.Trajectory, config, end_step, progress):
+    """Run ``sim`` to ``end_step`` writing ``traj`` and its checkpoint; a signal saves the
+    checkpoint and raises Interrupted."""
+    run, path = sim.run, traj.path
+    sim.attach(run.steps("output_interval", run.output_interval), trajectory.TrajectoryWriter(traj))
+    ckpt = sim.attach(run.steps("checkpoint_interval", run.checkpoint_interval),
+                      checkpoint.Checkpointer(checkpoint.path_for(path), config))
     start_step, t0 = sim.state.step, time.perf_counter()
     bar = tqdm(total=end_step - start_step, unit="step", disable=None if progress else True,
                desc=f"t_end={end_step * run.dt:g} t0")
@@ -57,7 +56,7 @@ def _execute(sim: Simulation, f, config, path, end_step, progress):
             if stop.signal is not None:
                 raise Interrupted(f"stopped by signal {stop.signal}")
         try:
-            sim.run_to(end_step, reporters, on_chunk)
+            sim.run_to(end_step, on_chunk)
         except Interrupted:
             ckpt(sim)
             raise Interrupted(f"interrupted at t = {sim.time:g} t0 (step {sim.state.step}); "
@@ -66,18 +65,18 @@ def _execute(sim: Simulation, f, config, path, end_step, progress):
             bar.close()
     ckpt(sim)
     wall = time.perf_counter() - t0
-    return summary(sim, f, path, wall, sim.state.step - start_step)
+    return summary(sim, traj, wall, sim.state.step - start_step)
 
 
-def summary(sim, f, path, wall_seconds, steps_done):
+def summary(sim, traj, wall_seconds, steps_done):
     """A short JSON-able account of a run."""
     s, model = sim.state, sim.model
     r = np.hypot(s.pos[:, 0], s.pos[:, 1])
     u = np.column_stack([np.cos(s.theta), np.sin(s.theta)])
     return {
-        "file": str(path), "n_rods": model.n_rods, "radius": model.radius,
+        "file": traj.path, "n_rods": model.n_rods, "radius": model.radius,
         "aspect_ratio": model.aspect_ratio, "area_fraction": model.area_fraction,
-        "time": sim.time, "step": s.step, "frames": trajectory.n_frames(f),
+        "time": sim.time, "step": s.step, "frames": traj.frames,
         "wall_seconds": wall_seconds,
         "rod_steps_per_s": model.n_rods * steps_done / wall_seconds if wall_seconds > 0 else None,
         "mean_speed": float(np.hypot(s.vel[:, 0], s.vel[:, 1]).mean()),
@@ -95,8 +94,8 @@ def start(model: ModelParams, run: RunParams, config: dict, path, overwrite=Fals
                 raise FileExistsError(f"{p} exists; pass --overwrite to replace it")
     sim = Simulation(model, run, initial_state(model, run.seed))
     end_step = run.steps("t_end", run.t_end)
-    with trajectory.create(path, model.n_rods, config, run.dt) as f:
-        return _execute(sim, f, config, path, end_step, progress)
+    with trajectory.Trajectory.create(path, model.n_rods, config, run.dt) as traj:
+        return _execute(sim, traj, config, end_step, progress)
 
 
 def start_or_resume(model: ModelParams, run: RunParams, config: dict, path, progress=False):
@@ -113,23 +112,18 @@ def resume(path, t_end=None, progress=True):
     Frames written after the checkpoint are dropped and recomputed, so the finished file is
     identical to that of an uninterrupted run.
     """
-    with trajectory.open_ours(path, "r") as f:
-        stored = json.loads(f["parameters"].attrs["config"])
+    with trajectory.Trajectory(path) as traj:
+        stored = traj.config
     ckpt_path = checkpoint.path_for(path)
     if not os.path.exists(ckpt_path):
         raise ParameterError(f"{path} has no checkpoint ({ckpt_path}); it cannot be resumed")
-    state, frames, ckpt_config = checkpoint.load(ckpt_path)
-    if ckpt_config != stored:
+    sim = Simulation.from_checkpoint(ckpt_path)
+    if sim.checkpoint_config != stored:
         raise ParameterError(f"checkpoint {ckpt_path} belongs to another run than {path}")
-    model, run = from_config(stored)
     if t_end is not None:
-        run = RunParams(**{**stored["run"], "t_end": t_end})
-        stored = {**stored, "run": run.to_dict()}
-    end_step = run.steps("t_end", run.t_end)
-    if end_step < state.step:
-        raise ParameterError(f"t_end={run.t_end} is before the checkpoint at t = {state.step * run.dt:g}")
-    sim = Simulation(model, run, state)
-    with trajectory.open_ours(path, "r+") as f:
-        trajectory.truncate(f, frames)
-        f["parameters"].attrs["config"] = json.dumps(stored, sort_keys=True)
-        return _execute(sim, f, stored, path, end_step, progress)
+        sim = Simulation.from_checkpoint(ckpt_path, t_end)
+        stored = sim.checkpoint_config
+    with trajectory.Trajectory(path, "r+") as traj:
+        traj.truncate(sim.checkpoint_frames)
+        traj.config = stored
+        return _execute(sim, traj, stored, sim.run.steps("t_end", sim.run.t_end), progress)

@@ -11,6 +11,8 @@ import math
 import numba
 import numpy as np
 
+from . import checkpoint
+from .config import from_config
 from .kernels import engine
 from .kernels import layout
 from .params import ModelParams, ParameterError, RunParams, check_time_step
@@ -65,7 +67,10 @@ class Simulation:
     """Steps a :class:`State` of ``model`` with the numerics of ``run``.
 
     ``contacts=False`` drops rod-rod and wall forces: independent free rods (used for
-    single-rod statistics).
+    single-rod statistics). Operations (a trajectory writer, a checkpointer, a probe) are
+    attached with their trigger (:meth:`attach`) and called by :meth:`run_to` at their steps,
+    in the order attached; :meth:`save_checkpoint` and :meth:`from_checkpoint` save and
+    restore it exactly.
     """
 
     def __init__(self, model: ModelParams, run: RunParams, state: State, contacts=True):
@@ -79,6 +84,41 @@ class Simulation:
         self.jump_kick = model.friction_rotational / model.inertia
         self.coef = coefficients(model, run)
         self._list = engine.empty_list()
+        self.operations = []
+        #: Trajectory frames that go with the state :meth:`from_checkpoint` restored (or None).
+        self.checkpoint_frames = None
+        #: The configuration saved with that checkpoint (or None).
+        self.checkpoint_config = None
+
+    def attach(self, every_steps: int, operation):
+        """Call ``operation(sim)`` on every step that is a multiple of ``every_steps``."""
+        self.operations.append((int(every_steps), operation))
+        return operation
+
+    def frames_at(self, step: int) -> int:
+        """Trajectory frames written up to ``step`` on the schedule of ``run.output_interval``
+        (one at step 0, then one every output interval)."""
+        return step // self.run.steps("output_interval", self.run.output_interval) + 1
+
+    def save_checkpoint(self, path, config: dict):
+        """Save the exact state (atomically) with the frame count of its step and ``config``."""
+        checkpoint.save(path, self.state, self.frames_at(self.state.step), config)
+
+    @classmethod
+    def from_checkpoint(cls, path, t_end=None) -> "Simulation":
+        """The Simulation saved at ``path``: its state, model and run (``t_end`` replaced if
+        given), with :attr:`checkpoint_frames` and :attr:`checkpoint_config` set (the config
+        with the new t_end). ParameterError if the file is not a checkpoint or ``t_end`` is
+        before it."""
+        state, frames, config = checkpoint.load(path)
+        if t_end is not None:
+            config = {**config, "run": RunParams(**{**config["run"], "t_end": t_end}).to_dict()}
+        model, run = from_config(config)
+        if run.steps("t_end", run.t_end) < state.step:
+            raise ParameterError(f"t_end={run.t_end} is before the checkpoint at t = {state.step * run.dt:g}")
+        sim = cls(model, run, state)
+        sim.checkpoint_frames, sim.checkpoint_config = frames, config
+        return sim
 
     @property
     def time(self):
@@ -117,14 +157,12 @@ class Simulation:
         s.step += n_steps
         self._check()
 
-    def run_to(self, end_step, reporters=(), progress=None):
-        """Run until ``state.step == end_step``, calling ``reporter(sim)`` on its steps.
-
-        ``reporters``: pairs ``(every_n_steps, callable)``; ``progress(steps_done)`` is
-        called after each chunk of at most MAX_CHUNK steps (so an interrupt is seen
-        within a chunk's time whatever the intervals).
-        """
+    def run_to(self, end_step, progress=None):
+        """Run until ``state.step == end_step``, calling the attached operations on their
+        steps; ``progress(steps_done)`` is called after each chunk of at most MAX_CHUNK steps
+        (so an interrupt is seen within a chunk's time whatever the intervals)."""
         s = self.state
+        reporters = self.operations
         while True:
             if s.step % self.noise_steps == 0 and s.noise_step != s.step:
                 s.draw_noise(self.jump_probability, self.jump_kick)

@@ -35,7 +35,8 @@ def free_rod_tracks(model: ModelParams, run: RunParams, n_rods: int, sample_inte
         positions.append(s.state.pos.copy())
         angles.append(s.state.theta.copy())
 
-    sim.run_to(every * int(n_samples), [(every, record)])
+    sim.attach(every, record)
+    sim.run_to(every * int(n_samples))
     times = np.arange(int(n_samples) + 1) * every * run.dt
     return times, np.array(positions), np.array(angles)
 

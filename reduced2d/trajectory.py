@@ -31,8 +31,8 @@ def versions():
     return common_versions("numpy", "numba", "h5py", python=True)
 
 
-def create(path, n_rods, config: dict, dt: float):
-    """Create a new trajectory file for ``n_rods`` rods; returns the open h5py.File."""
+def _create_file(path, n_rods, config: dict, dt: float):
+    """A new trajectory file for ``n_rods`` rods, open (h5py.File)."""
     f = h5py.File(path, "w")
     h5md = f.create_group("h5md")
     h5md.attrs["version"] = np.array([1, 1], dtype=np.int32)
@@ -67,8 +67,8 @@ def create(path, n_rods, config: dict, dt: float):
     return f
 
 
-def open_ours(path, mode="r"):
-    """Open a trajectory written by this package, or raise NotOurFileError.
+def _open_file(path, mode="r"):
+    """Open a trajectory written by this package (h5py.File), or raise NotOurFileError.
 
     Read-only opens take no file lock, so a run's file can be read while it is written
     (each frame is flushed whole before the next is started); such a read can still catch
@@ -96,58 +96,130 @@ def open_ours(path, mode="r"):
     return f
 
 
-def n_frames(f):
-    """Frames written whole: a frame counts once its step is stored, which is written last,
-    so a frame cut short by a kill is ignored here and overwritten on resume."""
-    return f["particles/rods/position/step"].shape[0]
+class Trajectory:
+    """A trajectory file of this package; the only code that knows its HDF5 layout.
 
+    ``Trajectory(path)`` opens one to read (``mode="r+"`` to truncate or append),
+    :meth:`create` makes a new one; either is a context manager that closes the file.
+    Frames count once their step is stored, which is written last, so a frame cut short by a
+    kill is ignored (and overwritten on resume).
+    """
 
-def truncate(f, frames):
-    """Keep the first ``frames`` frames (used when a run resumes from a checkpoint)."""
-    rods = f["particles/rods"]
-    rods["position/step"].resize((frames,))
-    rods["position/time"].resize((frames,))
-    for name in ELEMENTS:
-        rods[name]["value"].resize(frames, axis=0)
-    f.flush()
+    def __init__(self, path, mode="r", _file=None):
+        self.path = str(path)
+        self.f = _file if _file is not None else _open_file(path, mode)
+
+    @classmethod
+    def create(cls, path, n_rods, config: dict, dt: float) -> "Trajectory":
+        """A new, empty trajectory for ``n_rods`` rods with this configuration and time step."""
+        return cls(path, _file=_create_file(path, n_rods, config, dt))
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def close(self):
+        self.f.close()
+
+    @property
+    def config(self) -> dict:
+        """The run's configuration ({"model", "run", ...})."""
+        return json.loads(self.f["parameters"].attrs["config"])
+
+    @config.setter
+    def config(self, config: dict):
+        self.f["parameters"].attrs["config"] = json.dumps(config, sort_keys=True)
+
+    @property
+    def model(self) -> dict:
+        return self.config["model"]
+
+    @property
+    def seed(self) -> int:
+        return int(self.f["parameters"].attrs["seed"])
+
+    @property
+    def versions(self) -> dict:
+        return json.loads(self.f["parameters"].attrs["versions"])
+
+    @property
+    def frames(self) -> int:
+        """Frames written whole."""
+        return self.f["particles/rods/position/step"].shape[0]
+
+    @property
+    def steps(self) -> np.ndarray:
+        """Step of every frame (F,)."""
+        return self.f["particles/rods/position/step"][:self.frames]
+
+    @property
+    def times(self) -> np.ndarray:
+        """Time of every frame (F,), t0."""
+        return self.f["particles/rods/position/time"][:self.frames]
+
+    def values(self, element: str):
+        """The h5py dataset of an element (one of ELEMENTS): frames along the first axis, read
+        lazily by index (only its first :attr:`frames` rows are whole)."""
+        return self.f[f"particles/rods/{element}/value"]
+
+    def read(self) -> dict:
+        """Every frame: step, time (F,), position (F, N, 2), velocity (F, N, 2), angle (F, N),
+        angular_velocity (F, N), and config (dict)."""
+        frames = self.frames
+        out = {"step": self.steps, "time": self.times}
+        for name in ELEMENTS:
+            out[name] = self.values(name)[:frames]
+        out["config"] = self.config
+        return out
+
+    def truncate(self, frames):
+        """Keep the first ``frames`` frames (when a run resumes from a checkpoint)."""
+        rods = self.f["particles/rods"]
+        rods["position/step"].resize((frames,))
+        rods["position/time"].resize((frames,))
+        for name in ELEMENTS:
+            rods[name]["value"].resize(frames, axis=0)
+        self.f.flush()
+
+    def append(self, step, time, arrays: dict):
+        """Append one frame: ``arrays`` {element: values (N, ...)}; the values are flushed
+        before the step and time that make the frame count."""
+        rods = self.f["particles/rods"]
+        k = self.frames
+        for name, data in arrays.items():
+            ds = rods[name]["value"]
+            ds.resize(k + 1, axis=0)
+            ds[k] = data
+        self.f.flush()                       # the values are on disk before the step names them
+        rods["position/time"].resize((k + 1,))
+        rods["position/time"][k] = time
+        rods["position/step"].resize((k + 1,))
+        rods["position/step"][k] = step
+        self.f.flush()
 
 
 class TrajectoryWriter:
-    """Reporter appending a frame of the state; it skips steps already in the file."""
+    """Operation of a :class:`~reduced2d.simulation.Simulation` appending a frame of its state
+    to a :class:`Trajectory`; it skips steps already in the file."""
 
-    def __init__(self, f):
-        self.f = f
-        steps = f["particles/rods/position/step"]
+    def __init__(self, trajectory: Trajectory):
+        self.trajectory = trajectory
+        steps = trajectory.steps
         self.last_step = int(steps[-1]) if steps.shape[0] else -1
 
     def __call__(self, sim):
         s = sim.state
         if s.step <= self.last_step:
             return
-        rods = self.f["particles/rods"]
-        k = n_frames(self.f)
-        for name, data in (("position", s.pos), ("velocity", s.vel), ("angle", s.theta),
-                           ("angular_velocity", s.omega)):
-            ds = rods[name]["value"]
-            ds.resize(k + 1, axis=0)
-            ds[k] = data
-        self.f.flush()                       # the values are on disk before the step names them
-        rods["position/time"].resize((k + 1,))
-        rods["position/time"][k] = s.step * sim.run.dt
-        rods["position/step"].resize((k + 1,))
-        rods["position/step"][k] = s.step
-        self.f.flush()
+        self.trajectory.append(s.step, s.step * sim.run.dt,
+                               {"position": s.pos, "velocity": s.vel, "angle": s.theta,
+                                "angular_velocity": s.omega})
         self.last_step = s.step
 
 
 def read(path):
-    """The whole trajectory as a dict of arrays: step, time (F,), position (F, N, 2),
-    velocity (F, N, 2), angle (F, N), angular_velocity (F, N), and config (dict)."""
-    with open_ours(path) as f:
-        rods = f["particles/rods"]
-        frames = n_frames(f)
-        out = {"step": rods["position/step"][()], "time": rods["position/time"][:frames]}
-        for name in ELEMENTS:
-            out[name] = rods[name]["value"][:frames]
-        out["config"] = json.loads(f["parameters"].attrs["config"])
-    return out
+    """The whole trajectory at ``path`` as :meth:`Trajectory.read` gives it."""
+    with Trajectory(path) as t:
+        return t.read()

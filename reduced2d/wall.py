@@ -80,7 +80,8 @@ def wall_run(model: ModelParams, angle_deg: float, n_rods: int, t_end: float, t0
         pos.append(s.state.pos.copy())
         theta.append(s.state.theta.copy())
 
-    sim.run_to(run.steps("t_end", t_end), [(every, record)])
+    sim.attach(every, record)
+    sim.run_to(run.steps("t_end", t_end))
     g = geometry(np.array(pos), np.array(theta), WALL_RADIUS, model.aspect_ratio)
     t_s = np.arange(len(pos)) * every * run.dt * t0_s
     return [stay.encounter(t_s, g["gap_d"][:, i], g["centre_distance_d"][:, i], g["heading_deg"][:, i],

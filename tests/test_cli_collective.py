@@ -134,8 +134,8 @@ def test_analyze_gives_the_known_measures_of_a_known_configuration(tmp_path, cap
     n, velocity = len(pos0), np.array([0.01, 0.0])
     config = {"model": {"n_rods": n, "radius": 10.0, "aspect_ratio": 1.5}, "run": {"seed": 0}}
     path = tmp_path / "lattice.h5"
-    with trajectory.create(path, n, config, 1.0) as f:
-        write = trajectory.TrajectoryWriter(f)
+    with trajectory.Trajectory.create(path, n, config, 1.0) as traj:
+        write = trajectory.TrajectoryWriter(traj)
         for step in range(31):
             state = SimpleNamespace(step=step, pos=pos0 + velocity * step, theta=theta,
                                     vel=np.tile(velocity, (n, 1)), omega=np.zeros(n))

@@ -22,7 +22,8 @@ def _run(n, radius, t_end):
         rs, nb, _, _ = neighbour_list(s.state.pos, 2 * h + 1, radius + h + 1)
         worst = max(worst, max_overlap(s.state.pos, s.state.theta, h, radius, rs, nb))
 
-    sim.run_to(run.steps("t_end", t_end), [(250, watch)])
+    sim.attach(250, watch)
+    sim.run_to(run.steps("t_end", t_end))
     return model, sim.state, worst
 
 

@@ -18,8 +18,8 @@ def short_run(tmp_path_factory):
     _, _, conf = config.build(model__n_rods=20, model__radius=6.0)
     rng = np.random.default_rng(0)
     pos = rng.uniform(-3.5, 3.5, (20, 2))
-    with trajectory.create(path, 20, conf, dt=0.01) as f:
-        write = trajectory.TrajectoryWriter(f)
+    with trajectory.Trajectory.create(path, 20, conf, dt=0.01) as traj:
+        write = trajectory.TrajectoryWriter(traj)
         for k in range(FRAMES):
             state = SimpleNamespace(step=100 * k, pos=pos, vel=np.zeros((20, 2)), theta=np.full(20, 0.3 * k),
                                     omega=np.zeros(20))

@@ -24,8 +24,8 @@ def _frames(path):
     """Frames in a file; -1 while a live file is caught mid-write (reads of a file being
     written are not guaranteed consistent and are retried)."""
     try:
-        with trajectory.open_ours(path) as f:
-            return trajectory.n_frames(f)
+        with trajectory.Trajectory(path) as traj:
+            return traj.frames
     except trajectory.NotOurFileError:
         return -1
 
