@@ -132,7 +132,7 @@ def _sweep(args):
     from .sweep import run_sweep
     if args.workers is not None and args.workers < 1:
         raise ParameterError(f"--workers must be >= 1 (got {args.workers})")
-    data = cfg.load_toml(args.config, extra_tables=("sweep",))
+    data = cfg.load_toml(args.config, extra_tables=("sweep", "calibration"))
     with executor(args.workers, args.scheduler) as ex:
         rows = run_sweep(data, args.out, ex, progress=not args.no_progress)
     return {"points": rows}
@@ -181,15 +181,15 @@ def _print(result, as_json):
                 print(f"{key:>26}: {value}")
 
 
-def _calibrated_drive(args, aspect_ratio: float):
-    """ModelParams values at --gamma and this aspect ratio from the calibration file ({}
+def _calibration(args):
+    """The [calibration] table of --gamma, --calibration, --noise, --extrapolate (None
     without --gamma)."""
     if args.gamma is None:
         if args.calibration or args.extrapolate or args.noise:
             raise ParameterError("--calibration, --extrapolate and --noise need --gamma")
-        return {}
-    return drive_table.model_overrides(args.gamma, args.calibration, args.extrapolate,
-                                       args.noise or "all", aspect_ratio)
+        return None
+    return {"gamma": args.gamma, "file": args.calibration, "noise": args.noise or "all",
+            "extrapolate": args.extrapolate}
 
 
 def _check_folder(path, flag, folder=False):
@@ -221,19 +221,11 @@ def main(argv=None):
             _set_threads(args.threads)
             if args.n_rods is not None and args.area_fraction is not None:
                 raise ParameterError("--n and --area-fraction exclude each other")
-            data = cfg.load_toml(args.config) if args.config else None
+            data = dict(cfg.load_toml(args.config, extra_tables=("calibration",)) if args.config else {})
+            if _calibration(args):
+                data["calibration"] = _calibration(args)
             overrides = {f"{t}__{k}": getattr(args, k) for t, k, _, _ in OVERRIDES.values()}
-            aspect = cfg.build(data, **overrides)[0].aspect_ratio
-            calibrated = _calibrated_drive(args, aspect)
-            for key, value in calibrated.items():
-                if overrides.get(f"model__{key}") is None:
-                    overrides[f"model__{key}"] = value
             model, run, conf = cfg.build(data, **overrides)
-            if calibrated:
-                conf["calibration"] = {"gamma": args.gamma, "aspect_ratio": aspect,
-                                       "file": args.calibration or "default",
-                                       "extrapolate": args.extrapolate, "noise": args.noise or "all",
-                                       "channels": sorted(calibrated)}
             _check_folder(args.out, "--out")
             if not args.no_figures:
                 from .figures import overview_paths

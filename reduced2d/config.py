@@ -41,22 +41,38 @@ def load_toml(path, extra_tables=()):
     return data
 
 
-def build(data: dict | None = None, **overrides):
+#: Keys of a [calibration] table: the drive of a calibrated rod at Gamma.
+CALIBRATION_KEYS = {"gamma", "file", "noise", "extrapolate", "label"}
+
+
+def build(data: dict | None = None, table=None, **overrides):
     """Validated ``(ModelParams, RunParams, config dict)`` from a config and overrides.
 
     ``overrides`` are ``table__key=value`` (e.g. ``model__n_rods=500``); None values are
-    ignored, so unset command-line flags leave the file's values alone.
+    ignored, so unset command-line flags leave the file's values alone. A ``calibration``
+    table in ``data`` ({"gamma": G} and optionally "file" (None: the shipped calibration),
+    "noise" ("all" or "axial"), "extrapolate", "label" (how the record names the file)) gives
+    the drive of the calibrated rod of the run's aspect ratio at G: it replaces the drive
+    values of ``data``'s [model] table but not those of ``overrides`` (flags win);
+    ``table`` (a DriveTable) stands for the file. The config dict then records it under
+    "calibration" (Gamma, aspect ratio, file, noise, extrapolate and the channels taken).
     """
     merged = {t: dict((data or {}).get(t, {})) for t in TABLES}
+    overrides = {name: value for name, value in overrides.items() if value is not None}
+    calibration = (data or {}).get("calibration")
+    record = None
+    if calibration:
+        aspect = overrides.get("model__aspect_ratio",
+                               merged["model"].get("aspect_ratio", ModelParams.aspect_ratio))
+        drive, record = _calibrated_drive(calibration, aspect, table)
+        merged["model"].update({k: v for k, v in drive.items() if f"model__{k}" not in overrides})
     for name, value in overrides.items():
-        if value is None:
-            continue
-        table, key = name.split("__", 1)
-        merged[table][key] = value
+        table_name, key = name.split("__", 1)
+        merged[table_name][key] = value
         if key == "area_fraction":
-            merged[table].pop("n_rods", None)
+            merged[table_name].pop("n_rods", None)
         elif key == "n_rods":
-            merged[table].pop("area_fraction", None)
+            merged[table_name].pop("area_fraction", None)
     model_kw = merged["model"]
     if "area_fraction" in model_kw:
         if "n_rods" in model_kw:
@@ -67,15 +83,33 @@ def build(data: dict | None = None, **overrides):
         radius = model_kw.get("radius", ModelParams.radius)
         aspect = model_kw.get("aspect_ratio", ModelParams.aspect_ratio)
         model_kw["n_rods"] = max(1, round(phi * math.pi * radius ** 2 / rod_area(aspect)))
-    for table, cls in TABLES.items():
-        unknown = set(merged[table]) - _fields(cls)
+    for table_name, cls in TABLES.items():
+        unknown = set(merged[table_name]) - _fields(cls)
         if unknown:
-            raise ParameterError(f"unknown key {sorted(unknown)[0]!r} in [{table}] "
+            raise ParameterError(f"unknown key {sorted(unknown)[0]!r} in [{table_name}] "
                                  f"(allowed: {', '.join(sorted(_fields(cls)))})")
     model = ModelParams(**merged["model"])
     run = RunParams(**merged["run"])
     config = {"model": model.to_dict(), "run": run.to_dict()}
+    if record is not None:
+        config["calibration"] = record
     return model, run, config
+
+
+def _calibrated_drive(calibration: dict, aspect: float, table=None):
+    """(model values, record) of a [calibration] table for rods of this aspect ratio."""
+    from . import drive_table
+    unknown = set(calibration) - CALIBRATION_KEYS
+    if unknown or "gamma" not in calibration:
+        raise ParameterError(f"a [calibration] table needs gamma and may hold "
+                             f"{', '.join(sorted(CALIBRATION_KEYS - {'gamma'}))} (got {sorted(calibration)})")
+    noise = calibration.get("noise") or "all"
+    extrapolate = bool(calibration.get("extrapolate", False))
+    table = table or drive_table.load(calibration.get("file"))
+    drive = table.at(calibration["gamma"], aspect, extrapolate=extrapolate, noise=noise)
+    return drive, {"gamma": calibration["gamma"], "aspect_ratio": aspect,
+                   "file": calibration.get("label") or calibration.get("file") or "default",
+                   "extrapolate": extrapolate, "noise": noise, "channels": sorted(drive)}
 
 
 def from_config(config: dict):

@@ -46,7 +46,7 @@ def points(data: dict):
             raise ParameterError(f"sweep key {key!r} must be a non-empty list")
         names.append(("run__" if key == "seed" else "model__") + key)
         values.append(vals)
-    base = {t: data.get(t, {}) for t in config.TABLES}
+    base = {t: data.get(t, {}) for t in (*config.TABLES, "calibration") if t in data or t in config.TABLES}
     grid = [dict(zip(names, combo)) for combo in itertools.product(*values)]
     for overrides in grid:          # validate every point before anything runs
         config.build(base, **overrides)

@@ -84,6 +84,10 @@ def single_rod(outdir, plan: dict, executor: Executor | None = None, progress=Tr
     return path, summarize(runs, config["base"]["frequency_hz"])
 
 
+#: The calibration files of a reproduction folder, by name.
+CALIBRATION_FILES = {"main": "calibration.json", "fixed_friction": "calibration_fixed_friction.json"}
+
+
 def calibrate(outdir, plan: dict, sweep_path) -> dict:
     """Write (once) the main calibration and the fixed-friction one; returns {name: contents}."""
     from bouncing3d import io
@@ -94,7 +98,7 @@ def calibrate(outdir, plan: dict, sweep_path) -> dict:
     protocol_gammas = sorted({r["gamma"] for r in plan["collective"]["runs"] if r["calibration"] == "fixed_friction"})
     for name, source, protocol, gammas in (("main", spec["source"], spec["protocol"], spec["gammas"]),
                                            ("fixed_friction", "fit", "fixed_friction", protocol_gammas)):
-        path = os.path.join(outdir, "calibration.json" if name == "main" else f"calibration_{name}.json")
+        path = os.path.join(outdir, CALIBRATION_FILES[name])
         if not os.path.exists(path):
             if source == "shipped":
                 data = drive_table.read()
@@ -111,22 +115,22 @@ def calibrate(outdir, plan: dict, sweep_path) -> dict:
     return out
 
 
-def run_configuration(plan: dict, run: dict, calibrations: dict, seed: int) -> dict:
-    """The reduced2d configuration {"model", "run", "calibration"} of one seed of a collective run."""
-    model = dict(run["model"])
-    calib = None
-    if "drive_mean" not in model:
+def run_configuration(outdir, plan: dict, run: dict, seed: int) -> dict:
+    """The reduced2d configuration {"model", "run"[, "calibration"]} of one seed of a
+    collective run: a run that names no drive takes it from its calibration file in
+    ``outdir`` at its Gamma (see :func:`reduced2d.config.build`)."""
+    configuration = {"model": dict(run["model"]), "run": plans.run_table(plan, run, seed)}
+    if "drive_mean" not in run["model"]:
         source = run["calibration"]
-        table = drive_table.DriveTable(calibrations[source], source)
-        aspect = float(model.get("aspect_ratio", 2.0))
-        lo, hi = table.aspect_ratios[0], table.aspect_ratios[-1]
-        if not lo - 1e-9 <= aspect <= hi + 1e-9:
+        path = os.path.join(outdir, CALIBRATION_FILES[source])
+        aspect = float(run["model"].get("aspect_ratio", 2.0))
+        fitted = drive_table.load(path).aspect_ratios
+        if not fitted[0] - 1e-9 <= aspect <= fitted[-1] + 1e-9:
             # a table fitted here holds the paper's rod only: the other aspect ratios take
             # the shipped calibration of their own rods (recorded as such)
-            source, table = "shipped", drive_table.load()
-        model = {**table.at(run["gamma"], aspect), **model}
-        calib = {"gamma": run["gamma"], "aspect_ratio": aspect, "file": source, "noise": "all"}
-    return {"model": model, "run": plans.run_table(plan, run, seed), "calibration": calib}
+            source, path = "shipped", None
+        configuration["calibration"] = {"gamma": run["gamma"], "file": path, "label": source, "noise": "all"}
+    return configuration
 
 
 def _collective_point(configuration: dict, traj: str, result_path: str, earliest: float, blocks: int):
@@ -139,13 +143,12 @@ def _collective_point(configuration: dict, traj: str, result_path: str, earliest
     start = time.perf_counter()
     use_threads(1)
     model, run, conf = run_config.build(configuration)
-    if configuration["calibration"]:
-        conf["calibration"] = configuration["calibration"]
     runner.start_or_resume(model, run, conf, traj)
-    result = {"configuration": configuration, **measure_file(traj, earliest=earliest, blocks=blocks)}
-    data = trajectory.read(traj)
-    result["last_positions"] = np.asarray(data["position"][-1]).tolist()
-    result["last_angles"] = np.asarray(data["angle"][-1]).tolist()
+    result = {"configuration": conf, **measure_file(traj, earliest=earliest, blocks=blocks)}
+    with trajectory.Trajectory(traj) as t:
+        last = t.frames - 1
+        result["last_positions"] = np.asarray(t.values("position")[last]).tolist()
+        result["last_angles"] = np.asarray(t.values("angle")[last]).tolist()
     write_json(result_path, result)
     return time.perf_counter() - start, result
 
@@ -157,7 +160,7 @@ def _log(progress, text):
         print(text, file=sys.stderr, flush=True)
 
 
-def collective(outdir, plan: dict, calibrations: dict, executor: Executor, progress=True) -> dict:
+def collective(outdir, plan: dict, executor: Executor, progress=True) -> dict:
     """Run every seed of every collective run of the plan not yet measured, and combine the
     seeds of each run (``collective/<run>.json``); returns {name: combined measures}."""
     from .seeds import combine
@@ -172,7 +175,7 @@ def collective(outdir, plan: dict, calibrations: dict, executor: Executor, progr
             if os.path.exists(stem + ".json"):
                 done[(run["name"], seed)] = read_json(stem + ".json")
                 continue
-            configuration = run_configuration(plan, run, calibrations, seed)
+            configuration = run_configuration(os.path.abspath(outdir), plan, run, seed)
             futures[executor.submit(_collective_point, configuration, os.path.abspath(stem + ".h5"),
                                     os.path.abspath(stem + ".json"), plan["collective"]["min_from_time"],
                                     plan["blocks"])] = (run["name"], seed)
@@ -220,7 +223,7 @@ def reproduce(outdir, plan: dict, executor_3d: Executor, executor_2d: Executor, 
     calibrations = calibrate(outdir, plan, sweep)
     _log(progress, f"calibration: {(time.perf_counter() - step) / 60:.1f} min, "
                    f"{len(calibrations['main']['gammas'])} rows ({plan['calibration']['source']})")
-    results = collective(outdir, plan, calibrations, executor_2d, progress)
+    results = collective(outdir, plan, executor_2d, progress)
     found = claims.evaluate(results, rows, plan)
     report.write(outdir, plan, rows, rod_figures, calibrations, results, found, time.perf_counter() - start)
     _log(progress, f"claims: {'{} of {}'.format(*claims.verdict(found))} hold, "

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from reduced2d.params import ParameterError
+from reduced2d import config
 from reduced2d.sweep import load_index, points, run_sweep
 
 SWEEP = {"model": {"n_rods": 30, "radius": 8.0}, "run": {"t_end": 6.0, "output_interval": 0.25},
@@ -79,3 +80,21 @@ def test_killed_sweep_resumes_to_the_same_index(tmp_path):
     assert res.returncode == 0, res.stderr
     assert len(json.loads(res.stdout)["points"]) == 4
     _same_index(load_index(ref), load_index(out))
+
+
+def test_a_sweep_with_a_calibration_table_takes_the_calibrated_drive_of_each_point():
+    from reduced2d import drive_table
+    data = {"model": {"radius": 8.0, "n_rods": 10, "drive_mean": 9.0}, "run": {"t_end": 1.0},
+            "calibration": {"gamma": 3.0}, "sweep": {"aspect_ratio": [1.5, 4.0]}}
+    base, grid = points(data)
+    for overrides in grid:
+        model, _, conf = config.build(base, **overrides)
+        expected = drive_table.load().at(3.0, overrides["model__aspect_ratio"])
+        assert model.drive_mean == pytest.approx(expected["drive_mean"])      # the file's 9.0 replaced
+        assert model.friction == pytest.approx(expected["friction"])
+        assert conf["calibration"]["aspect_ratio"] == overrides["model__aspect_ratio"]
+        assert conf["calibration"]["file"] == "default" and conf["calibration"]["noise"] == "all"
+    flagged = config.build(base, model__drive_mean=0.5, **grid[0])[0]
+    assert flagged.drive_mean == 0.5                                          # an explicit value wins
+    with pytest.raises(ParameterError, match="calibration"):
+        config.build({**base, "calibration": {"gamma": 3.0, "colour": "red"}})
