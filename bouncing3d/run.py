@@ -7,7 +7,6 @@ plate frame (the plate's top face is z = 0); lab heights are z + A sin(w t).
 """
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass, field, asdict
 
@@ -15,12 +14,11 @@ import numpy as np
 
 from .bullet import EngineSettings, PlateWorld, G_M_S2
 from .rod import Rod
-from .geometry import end_heights, heading_quaternion, quat_mul, rod_axis
+from .geometry import end_heights, heading_quaternion, quat_mul
+from .observers import (FrameTurns, Impacts, Penetration, PlateContacts, PlateRoughness,
+                        SpeedDependentRestitution, TrackRecorder, WallContacts)
 
 FREQUENCY_HZ = 75.0
-END_LIGHT, END_HEAVY, END_BOTH = 1, -1, 0
-REACH_M = 1e-6     # the restitution is kept up to date while the rod's lowest point is
-                   # within the collision margin plus this of the plate [m]
 
 
 class RunError(RuntimeError):
@@ -200,276 +198,46 @@ def simulate(config: RunConfig, progress=None) -> list[RunResult]:
     n_steps = int(round(config.duration_s / dt))
     every = int(round(1.0 / (config.frame_rate_hz * dt)))
     n_frames = n_steps // every + 1
-    w = 2 * np.pi * config.frequency_hz
-    t_frames = np.arange(n_frames) * every * dt
-    com = np.empty((n, n_frames, 3))
-    quat = np.empty((n, n_frames, 4))
     flips = [shape_flipped(s, config.tie_break) for s in config.seeds]
-    imp = [[] for _ in range(n)]
-    lift = [[] for _ in range(n)]
-    pen = [0.0] * n
-    touching = set()                  # released just touching; the first contact
-    settled = set()                   # is the release, not an impact
-    last_contact_t = [0.0] * n
-    two_pi = 2 * np.pi
-    zc = rod.com_body_m()[2]
-    rough = rod.roughness_slope_rad
-    rngs = [roughness_rng(s) for s in config.seeds]
-    slopes = [{END_LIGHT: None, END_HEAVY: None} for _ in range(n)]   # released lying: no landing
-    at_wall, wall_on, wall_off = set(), [[] for _ in range(n)], [[] for _ in range(n)]
     t0 = time.perf_counter()
     with PlateWorld(rod, poses, config.gamma, config.frequency_hz, st, flips,
                     config.wall_distance_m) as world:
-        for i in range(n):
-            com[i, 0], quat[i, 0] = world.com_pose(i)
-        f = 1
-        chunk = max(1, n_steps // 200)
         restitution = SpeedDependentRestitution(world, rod)
         turns = FrameTurns(world, config.seeds) if config.frame_turns else None
+        track = TrackRecorder(world, every, n_frames, turns)
+        depth, impacts = Penetration(n), Impacts(world, rod, config.frequency_hz)
+        walls = WallContacts(world) if world.wall is not None else None
+        observers = [depth] + ([PlateRoughness(world, rod, config.seeds)] if rod.roughness_slope_rad > 0 else [])
+        observers += [o for o in (impacts, turns, walls, track) if o is not None]
+        chunk = max(1, n_steps // 200)
         for step in range(1, n_steps + 1):
             restitution.before_step()
             world.step()
-            t = world.t_s
-            by_rod = {}
-            force = {}
-            for i, pos, dist, fn in world.contacts():
-                by_rod.setdefault(i, []).append(pos)
-                force.setdefault(i, []).append(fn)
-                if -dist > pen[i]:
-                    pen[i] = -dist
-            if rough > 0.0:
-                for i in range(n):
-                    if i in by_rod:
-                        _rough_contact(world, i, by_rod[i], force[i], zc, dt, slopes[i], rngs[i], rough)
-                    else:
-                        slopes[i] = {}
-            if by_rod.keys() != touching:
-                now = set(by_rod)
-                for i in now - touching:
-                    if i not in settled:
-                        settled.add(i)
-                        continue
-                    c, q = world.com_pose(i)
-                    u = rod_axis(q)
-                    s = (np.asarray(by_rod[i]) - (c - u * zc)) @ u
-                    end = END_LIGHT if np.all(s > 0) else END_HEAVY if np.all(s < 0) else END_BOTH
-                    imp[i].append((t, (w * t) % two_pi, end, t - last_contact_t[i]))
-                for i in touching - now:
-                    lift[i].append(t)
-                    last_contact_t[i] = t - dt
-                touching = now
-            if turns is not None:
-                turns.after_step(by_rod, step)
-            if world.wall is not None:
-                now = {c[0] for c in world.wall_contacts()}
-                for i in now - at_wall:
-                    wall_on[i].append(t)
-                for i in at_wall - now:
-                    wall_off[i].append(t)
-                at_wall = now
-            if step % every == 0:
-                for i in range(n):
-                    com[i, f], quat[i, f] = world.com_pose(i) if turns is None else turns.pose(i)
-                f += 1
+            contacts = PlateContacts(world)
+            for observer in observers:
+                observer.after_step(step, world.t_s, contacts)
             if progress is not None and step % chunk == 0:
                 progress(chunk * dt)
     wall = time.perf_counter() - t0
+    com, quat = track.com, track.quat
     if not np.all(np.isfinite(com)):
         raise FloatingPointError("non-finite rod position in the simulation")
     if np.abs(com[:, :, :2]).max() > st.plate_half_width_m - rod.length_m:
         raise RunError("a rod reached the edge of the plate: raise "
-                           f"plate_half_width_m (now {st.plate_half_width_m:g} m) or shorten the run")
+                       f"plate_half_width_m (now {st.plate_half_width_m:g} m) or shorten the run")
+    t_frames = np.arange(n_frames) * every * dt
     out = []
     for i, s in enumerate(config.seeds):
-        a = np.array(imp[i], float).reshape(-1, 4)
+        a = np.array(impacts.impacts[i], float).reshape(-1, 4)
         out.append(RunResult(seed=int(s), heading0_rad=headings[i], t_s=t_frames,
                              com_m=com[i], quat=quat[i], impact_t_s=a[:, 0],
                              impact_phase_rad=a[:, 1], impact_end=a[:, 2].astype(np.int8),
-                             impact_flight_s=a[:, 3], liftoff_t_s=np.array(lift[i], float),
-                             max_penetration_m=float(pen[i]), wall_s=wall))
-        if config.wall_distance_m is not None:
-            out[-1].wall_contact_t_s = np.array(wall_on[i], float)
-            out[-1].wall_release_t_s = np.array(wall_off[i], float)
+                             impact_flight_s=a[:, 3], liftoff_t_s=np.array(impacts.liftoffs[i], float),
+                             max_penetration_m=float(depth.deepest[i]), wall_s=wall))
+        if walls is not None:
+            out[-1].wall_contact_t_s = np.array(walls.onsets[i], float)
+            out[-1].wall_release_t_s = np.array(walls.releases[i], float)
     return out
-
-
-def turn_seed(seed: int) -> np.random.SeedSequence:
-    """Seed of the random frame turns of the rod with this seed (its own stream)."""
-    return np.random.SeedSequence([int(seed), 0x7475726E])
-
-
-class FrameTurns:
-    """The random turns of :attr:`RunConfig.frame_turns`.  A rod is armed while it
-    touches the plate and turned by an angle uniform in [0, 2 pi) at the first
-    checked step after that with no manifold point on the plate.  Its recorded pose is the world
-    pose turned back: com = a + R(-psi) (x - b), quat = q_z(-psi) q, with psi the sum
-    of its turns and a, b its recorded and world positions at the last turn."""
-
-    CHECK_EVERY = 8
-
-    def __init__(self, world: PlateWorld, seeds):
-        self.world = world
-        self.rngs = [np.random.default_rng(turn_seed(s)) for s in seeds]
-        self.psi = [0.0] * len(seeds)
-        self.armed = [False] * len(seeds)
-        self.recorded_at = [world.com_pose(i)[0] for i in range(len(seeds))]
-        self.world_at = [p.copy() for p in self.recorded_at]
-
-    def after_step(self, touching, step: int) -> None:
-        """``touching``: the rods that carried a plate contact force in this step; the
-        manifold is looked at every CHECK_EVERY steps only (a flight lasts longer)."""
-        check = step % self.CHECK_EVERY == 0
-        for i, armed in enumerate(self.armed):
-            if i in touching:
-                self.armed[i] = True
-            elif armed and check and not self.world.near_plate(i):
-                recorded, _ = self.pose(i)
-                angle = float(self.rngs[i].uniform(0.0, 2 * math.pi))
-                self.world_at[i] = self.world.com_pose(i)[0]
-                self.recorded_at[i] = recorded
-                self.world.turn_about_vertical(i, angle)
-                self.psi[i] += angle
-                self.armed[i] = False
-
-    def pose(self, i: int):
-        """(recorded centre of mass [m] (3,), recorded quaternion (x, y, z, w)) of rod i."""
-        p, q = self.world.com_pose(i)
-        c, s = math.cos(self.psi[i]), math.sin(self.psi[i])
-        d = p - self.world_at[i]
-        com = self.recorded_at[i] + np.array([c * d[0] + s * d[1], -s * d[0] + c * d[1], d[2]])
-        back = np.array([0.0, 0.0, -math.sin(0.5 * self.psi[i]), math.cos(0.5 * self.psi[i])])
-        return com, quat_mul(back, q)
-
-
-class SpeedDependentRestitution:
-    """Gives each rod about to land the restitution of its contact law at the
-    approach speed of the point that lands.
-
-    Before every step, for each rod: the lowest point p of its collision shape
-    (the lowest rim point of the lower end face of a cylinder, the bottom of the
-    lower cap of a capsule) and, if p is within the collision margin of the
-    plate (see :meth:`before_step`), the vertical velocity of that material point, v_z + (omega x (p - com))_z.  If
-    it approaches faster than the engine's restitution threshold (Bullet
-    restitutes nothing slower), the rod's restitution is set to e(-v_z) (to
-    within 1e-3).  Bullet copies the body's restitution into every contact
-    point it creates or updates in a step, so a landing takes the value of its
-    own approach speed.  (Bullet's manifold holds no point before the contact,
-    so the approach is found from the geometry.)  A constant law is set once,
-    at construction.
-    """
-
-    def __init__(self, world: PlateWorld, rod: Rod):
-        self.world, self.rod = world, rod
-        self.active = rod.restitution_law != "constant"
-        self.last = [rod.restitution] * len(world.rods)
-        self.threshold = world.settings.restitution_velocity_threshold_m_s
-        zc = rod.com_body_m()[2]
-        half = 0.5 * rod.length_m - (rod.radius_m if rod.shape == "capsule" else 0.0)
-        self.ends = (half - zc, -half - zc)      # axial positions of the end centres from the com
-        self.radius = rod.radius_m
-        self.capsule = rod.shape == "capsule"
-        self.arm = math.hypot(0.5 * rod.length_m + abs(zc), rod.radius_m)  # farthest point from the com
-        self.g_max = G_M_S2 * (1.0 + world.gamma)      # largest |plate-frame gravity|
-        self.wait = [0] * len(world.rods)
-        self.reach = world.settings.collision_margin_m + REACH_M
-
-    def lowest_point(self, i: int):
-        """(lowest point of rod i [m] (3-tuple), vertical velocity of that material
-        point [m/s], a bound on the downward speed any point of the rod can reach
-        in free flight before gravity adds to it [m/s])."""
-        (cx, cy, cz), (x, y, z, w) = self.world.com_pose_tuple(i)
-        (vx, vy, vz), (ox, oy, oz) = self.world.velocity_tuple(i)
-        ux, uy, uz = 2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)
-        s = self.ends[1] if uz > 0.0 else self.ends[0]          # the lower end
-        px, py, pz = cx + ux * s, cy + uy * s, cz + uz * s
-        if self.capsule:
-            pz -= self.radius
-        else:
-            # rim point: radius along (-e_z + u_z u) / sin(tilt), the most downward
-            # direction across the axis
-            sin = math.sqrt(max(0.0, 1.0 - uz * uz))
-            if sin > 1e-9:
-                k = self.radius / sin
-                px += k * uz * ux
-                py += k * uz * uy
-                pz += k * (uz * uz - 1.0)
-        bound = abs(vz) + math.sqrt(ox * ox + oy * oy + oz * oz) * self.arm
-        return (px, py, pz), vz + ox * (py - cy) - oy * (px - cx), bound
-
-    def before_step(self) -> None:
-        """Update the rods that can land in this step.  A rod whose lowest point
-        is farther from the plate than the collision margin (+ REACH_M) is not
-        looked at again for one step less than it needs at least to fall that
-        far (a bound from its speed, spin and the largest plate-frame gravity)."""
-        if not self.active:
-            return
-        dt = self.world.settings.time_step_s
-        for i in range(len(self.last)):
-            if self.wait[i] > 0:
-                self.wait[i] -= 1
-                continue
-            (_, _, pz), vz, bound = self.lowest_point(i)
-            gap = pz - self.reach
-            if gap > 0.0:
-                a = self.g_max
-                self.wait[i] = int((math.sqrt(bound * bound + 2.0 * a * gap) - bound) / a / dt) - 1
-                if self.wait[i] > 0:
-                    continue
-            if -vz < self.threshold:
-                continue
-            e = self.rod.restitution_at(-vz)
-            if abs(e - self.last[i]) > 1e-3:
-                self.world.set_restitution(i, e)
-                self.last[i] = e
-
-
-def roughness_rng(seed: int) -> np.random.Generator:
-    """The random stream of the surface tilts of the rod with this seed (its own,
-    so a rod's motion does not depend on the other rods in its world)."""
-    return np.random.default_rng([int(seed), 0x5107E])
-
-
-def _rough_contact(world, i, points, forces, zc, dt, slopes, rng, slope_rad):
-    """Tilt the plate normal under each end of rod i that touches it.
-
-    points, forces : the rod's touching contact points [m] and normal forces [N]
-    in the last step.  An end (light or heavy: the sign of the point's axial
-    coordinate) *lands* when it carries force now and did not in the step
-    before; it then draws the slopes (a_x, a_y) ~ N(0, slope_rad^2) of the
-    surface patch it landed on and keeps them while it stays in contact.  The
-    force along the tilted normal (a_x, a_y, 1) has the horizontal part
-    (a_x, a_y) F_n (first order in a), applied at the mean contact point of the
-    end: for the landing step, as an impulse F_n dt at once (Bullet resolves a
-    collision, restitution included, in the step the contact appears); for
-    the following steps of a sustained contact, as a force during the next
-    step, so that friction balances it in the same solve (a rod resting on a
-    tilted patch stays put).  ``slopes`` (end -> slopes; None for the contact
-    the rod was released in) is updated in place.
-    """
-    (cx, cy, cz), (x, y, z, w) = world.com_pose_tuple(i)
-    # body z axis (toward the light end) and the geometric centre
-    ux, uy, uz = 2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)
-    gx, gy, gz = cx - ux * zc, cy - uy * zc, cz - uz * zc
-    acc = {}                                   # end -> [sum F, sum x, sum y, sum z, n]
-    for (px, py, pz), f in zip(points, forces):
-        e = END_LIGHT if (px - gx) * ux + (py - gy) * uy + (pz - gz) * uz > 0.0 else END_HEAVY
-        a = acc.get(e)
-        if a is None:
-            acc[e] = [f, px, py, pz, 1]
-        else:
-            a[0] += f; a[1] += px; a[2] += py; a[3] += pz; a[4] += 1
-    for e in (END_LIGHT, END_HEAVY):
-        if e not in acc:
-            slopes.pop(e, None)
-            continue
-        f, sx, sy, sz, k = acc[e]
-        point = (sx / k, sy / k, sz / k)
-        if e not in slopes:
-            a = slopes[e] = rng.normal(0.0, slope_rad, 2)
-            world.apply_impulse(i, point, (a[0] * f * dt, a[1] * f * dt, 0.0))
-        elif slopes[e] is not None:
-            a = slopes[e]
-            world.apply_force(i, point, (a[0] * f, a[1] * f, 0.0))
 
 
 def drop_test(rod: Rod = Rod(), settings: EngineSettings = EngineSettings(),

@@ -6,8 +6,9 @@ real rod does not; the tilted landings are what make it unstable.
 import numpy as np
 import pytest
 
-from bouncing3d import run
+from bouncing3d import observers, run
 from bouncing3d.bullet import EngineSettings, PlateWorld, G_M_S2
+from bouncing3d.geometry import rod_axis
 from bouncing3d.rod import Rod
 from bouncing3d.run import RunConfig, simulate, heading_quaternion
 from bouncing3d.stats import drift_velocity
@@ -24,7 +25,7 @@ def test_a_force_at_a_point_changes_velocity_and_spin_as_rigid_body_mechanics_sa
         v, om = w.velocity(0)
         w.step()                       # the force acts in one step only
         v2 = w.velocity(0)[0]
-        u = run.rod_axis(q)
+        u = rod_axis(q)
         # angular momentum about the com: I_perp w + (I_axis - I_perp)(w.u) u
         ixx, _, izz = rod.inertia_kg_m2()
         L = ixx * om + (izz - ixx) * (om @ u) * u
@@ -62,7 +63,7 @@ def test_without_friction_a_landing_pushes_along_the_tilted_normal(heading):
                 v0 = v_prev
             n_steps += v0 is not None
             if pts:
-                run._rough_contact(w, 0, [p for _, p, _, _ in pts], [f for _, _, _, f in pts],
+                observers.rough_contact(w, 0, [p for _, p, _, _ in pts], [f for _, _, _, f in pts],
                                    zc, dt, slopes, FixedSlope(a), rod.roughness_slope_rad)
             elif v0 is not None:
                 break
@@ -127,7 +128,7 @@ def test_a_rod_resting_on_a_tilted_patch_does_not_creep():
             w.step()
             pts = w.contacts()
             n_touch += bool(pts)
-            run._rough_contact(w, 0, [p for _, p, _, _ in pts], [f for _, _, _, f in pts],
+            observers.rough_contact(w, 0, [p for _, p, _, _ in pts], [f for _, _, _, f in pts],
                                zc, dt, slopes, FixedSlope((0.05, -0.03)), rod.roughness_slope_rad)
         c1 = w.com_pose(0)[0]
     assert n_touch == 10000 and slopes

@@ -1,0 +1,322 @@
+"""What happens to the rods of a plate world in each step, as observers of the stepping loop
+of :func:`bouncing3d.run.simulate`.
+
+After every step the loop takes the step's plate contacts (:class:`PlateContacts`) and hands
+them to each observer in turn: :class:`PlateRoughness` (tilted patches under the ends that
+touch), :class:`Impacts` (impacts and lift-offs), :class:`FrameTurns` (the random turns
+that hide Bullet's lab-frame friction axes), :class:`WallContacts` and :class:`TrackRecorder`
+(the recorded poses). :class:`SpeedDependentRestitution` acts before each step. The order
+is the order of the engine calls, so a run is the same whatever observes it.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .bullet import G_M_S2, PlateWorld
+from .geometry import quat_mul, rod_axis
+from .rod import Rod
+
+END_LIGHT, END_HEAVY, END_BOTH = 1, -1, 0
+REACH_M = 1e-6     # the restitution is kept up to date while the rod's lowest point is
+                   # within the collision margin plus this of the plate [m]
+
+
+class PlateContacts:
+    """The plate contacts of one step: ``points[i]`` and ``forces[i]``, the touching contact
+    points [m] and normal forces [N] of rod i (only rods that touch are keys), and
+    ``penetration[i]``, its deepest penetration [m] in the step (a key if it has contacts)."""
+
+    def __init__(self, world: PlateWorld):
+        self.points, self.forces, self.penetration = {}, {}, {}
+        for i, pos, dist, fn in world.contacts():
+            self.points.setdefault(i, []).append(pos)
+            self.forces.setdefault(i, []).append(fn)
+            if -dist > self.penetration.get(i, 0.0):
+                self.penetration[i] = -dist
+
+
+class Penetration:
+    """The deepest penetration of each rod into the plate over the run [m]."""
+
+    def __init__(self, n: int):
+        self.deepest = [0.0] * n
+
+    def after_step(self, step, t, contacts: PlateContacts):
+        for i, depth in contacts.penetration.items():
+            if depth > self.deepest[i]:
+                self.deepest[i] = depth
+
+
+class Impacts:
+    """Impacts (onsets of touching after at least one step without, timed at the end of the
+    step, with the free flight before them and which end touched) and lift-offs of each rod.
+    The first contact of a rod released touching is its release, not an impact. Which end:
+    the contact points' axial coordinates from the geometric centre are all > 0 (light), all
+    < 0 (heavy) or mixed (both)."""
+
+    def __init__(self, world: PlateWorld, rod: Rod, frequency_hz: float):
+        n = len(world.rods)
+        self.world, self.zc, self.omega = world, rod.com_body_m()[2], 2 * np.pi * frequency_hz
+        self.impacts = [[] for _ in range(n)]       # (t, phase, end, flight) per impact
+        self.liftoffs = [[] for _ in range(n)]
+        self.touching, self.settled = set(), set()
+        self.last_contact_t = [0.0] * n
+        self.dt = world.settings.time_step_s
+
+    def after_step(self, step, t, contacts: PlateContacts):
+        if contacts.points.keys() == self.touching:
+            return
+        now = set(contacts.points)
+        for i in now - self.touching:
+            if i not in self.settled:
+                self.settled.add(i)
+                continue
+            c, q = self.world.com_pose(i)
+            u = rod_axis(q)
+            s = (np.asarray(contacts.points[i]) - (c - u * self.zc)) @ u
+            end = END_LIGHT if np.all(s > 0) else END_HEAVY if np.all(s < 0) else END_BOTH
+            self.impacts[i].append((t, (self.omega * t) % (2 * np.pi), end, t - self.last_contact_t[i]))
+        for i in self.touching - now:
+            self.liftoffs[i].append(t)
+            self.last_contact_t[i] = t - self.dt
+        self.touching = now
+
+
+class WallContacts:
+    """Times at which each rod starts and stops touching the wall [s]."""
+
+    def __init__(self, world: PlateWorld):
+        n = len(world.rods)
+        self.world, self.at_wall = world, set()
+        self.onsets, self.releases = [[] for _ in range(n)], [[] for _ in range(n)]
+
+    def after_step(self, step, t, contacts):
+        now = {c[0] for c in self.world.wall_contacts()}
+        for i in now - self.at_wall:
+            self.onsets[i].append(t)
+        for i in self.at_wall - now:
+            self.releases[i].append(t)
+        self.at_wall = now
+
+
+class TrackRecorder:
+    """The recorded pose (centre of mass [m], quaternion) of every rod, at the release and
+    every ``every`` steps: as the world has it, or turned back by ``turns``."""
+
+    def __init__(self, world: PlateWorld, every: int, n_frames: int, turns=None):
+        n = len(world.rods)
+        self.world, self.every, self.turns = world, every, turns
+        self.com, self.quat = np.empty((n, n_frames, 3)), np.empty((n, n_frames, 4))
+        for i in range(n):
+            self.com[i, 0], self.quat[i, 0] = world.com_pose(i)
+        self.frame = 1
+
+    def after_step(self, step, t, contacts):
+        if step % self.every:
+            return
+        for i in range(self.com.shape[0]):
+            self.com[i, self.frame], self.quat[i, self.frame] = (
+                self.world.com_pose(i) if self.turns is None else self.turns.pose(i))
+        self.frame += 1
+
+
+class PlateRoughness:
+    """The plate's roughness (:attr:`Rod.roughness_slope_rad`): each end that touches gets the
+    tilted normal of the patch it landed on (:func:`rough_contact`); each rod its own stream
+    (:func:`roughness_rng`). Released lying, a rod's first contact is no landing."""
+
+    def __init__(self, world: PlateWorld, rod: Rod, seeds):
+        self.world, self.slope = world, rod.roughness_slope_rad
+        self.zc, self.dt = rod.com_body_m()[2], world.settings.time_step_s
+        self.rngs = [roughness_rng(s) for s in seeds]
+        self.slopes = [{END_LIGHT: None, END_HEAVY: None} for _ in seeds]
+
+    def after_step(self, step, t, contacts: PlateContacts):
+        for i in range(len(self.rngs)):
+            if i in contacts.points:
+                rough_contact(self.world, i, contacts.points[i], contacts.forces[i], self.zc, self.dt,
+                              self.slopes[i], self.rngs[i], self.slope)
+            else:
+                self.slopes[i] = {}
+
+
+def turn_seed(seed: int) -> np.random.SeedSequence:
+    """Seed of the random frame turns of the rod with this seed (its own stream)."""
+    return np.random.SeedSequence([int(seed), 0x7475726E])
+
+
+class FrameTurns:
+    """The random turns of :attr:`RunConfig.frame_turns`.  A rod is armed while it
+    touches the plate and turned by an angle uniform in [0, 2 pi) at the first
+    checked step after that with no manifold point on the plate.  Its recorded pose is the world
+    pose turned back: com = a + R(-psi) (x - b), quat = q_z(-psi) q, with psi the sum
+    of its turns and a, b its recorded and world positions at the last turn."""
+
+    CHECK_EVERY = 8
+
+    def __init__(self, world: PlateWorld, seeds):
+        self.world = world
+        self.rngs = [np.random.default_rng(turn_seed(s)) for s in seeds]
+        self.psi = [0.0] * len(seeds)
+        self.armed = [False] * len(seeds)
+        self.recorded_at = [world.com_pose(i)[0] for i in range(len(seeds))]
+        self.world_at = [p.copy() for p in self.recorded_at]
+
+    def after_step(self, step, t, contacts: PlateContacts) -> None:
+        """The rods touching are those that carried a plate contact force in this step; the
+        manifold is looked at every CHECK_EVERY steps only (a flight lasts longer)."""
+        touching = contacts.points
+        check = step % self.CHECK_EVERY == 0
+        for i, armed in enumerate(self.armed):
+            if i in touching:
+                self.armed[i] = True
+            elif armed and check and not self.world.near_plate(i):
+                recorded, _ = self.pose(i)
+                angle = float(self.rngs[i].uniform(0.0, 2 * math.pi))
+                self.world_at[i] = self.world.com_pose(i)[0]
+                self.recorded_at[i] = recorded
+                self.world.turn_about_vertical(i, angle)
+                self.psi[i] += angle
+                self.armed[i] = False
+
+    def pose(self, i: int):
+        """(recorded centre of mass [m] (3,), recorded quaternion (x, y, z, w)) of rod i."""
+        p, q = self.world.com_pose(i)
+        c, s = math.cos(self.psi[i]), math.sin(self.psi[i])
+        d = p - self.world_at[i]
+        com = self.recorded_at[i] + np.array([c * d[0] + s * d[1], -s * d[0] + c * d[1], d[2]])
+        back = np.array([0.0, 0.0, -math.sin(0.5 * self.psi[i]), math.cos(0.5 * self.psi[i])])
+        return com, quat_mul(back, q)
+
+
+class SpeedDependentRestitution:
+    """Gives each rod about to land the restitution of its contact law at the
+    approach speed of the point that lands.
+
+    Before every step, for each rod: the lowest point p of its collision shape
+    (the lowest rim point of the lower end face of a cylinder, the bottom of the
+    lower cap of a capsule) and, if p is within the collision margin of the
+    plate (see :meth:`before_step`), the vertical velocity of that material point, v_z + (omega x (p - com))_z.  If
+    it approaches faster than the engine's restitution threshold (Bullet
+    restitutes nothing slower), the rod's restitution is set to e(-v_z) (to
+    within 1e-3).  Bullet copies the body's restitution into every contact
+    point it creates or updates in a step, so a landing takes the value of its
+    own approach speed.  (Bullet's manifold holds no point before the contact,
+    so the approach is found from the geometry.)  A constant law is set once,
+    at construction.
+    """
+
+    def __init__(self, world: PlateWorld, rod: Rod):
+        self.world, self.rod = world, rod
+        self.active = rod.restitution_law != "constant"
+        self.last = [rod.restitution] * len(world.rods)
+        self.threshold = world.settings.restitution_velocity_threshold_m_s
+        zc = rod.com_body_m()[2]
+        half = 0.5 * rod.length_m - (rod.radius_m if rod.shape == "capsule" else 0.0)
+        self.ends = (half - zc, -half - zc)      # axial positions of the end centres from the com
+        self.radius = rod.radius_m
+        self.capsule = rod.shape == "capsule"
+        self.arm = math.hypot(0.5 * rod.length_m + abs(zc), rod.radius_m)  # farthest point from the com
+        self.g_max = G_M_S2 * (1.0 + world.gamma)      # largest |plate-frame gravity|
+        self.wait = [0] * len(world.rods)
+        self.reach = world.settings.collision_margin_m + REACH_M
+
+    def lowest_point(self, i: int):
+        """(lowest point of rod i [m] (3-tuple), vertical velocity of that material
+        point [m/s], a bound on the downward speed any point of the rod can reach
+        in free flight before gravity adds to it [m/s])."""
+        (cx, cy, cz), (x, y, z, w) = self.world.com_pose_tuple(i)
+        (vx, vy, vz), (ox, oy, oz) = self.world.velocity_tuple(i)
+        ux, uy, uz = 2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)
+        s = self.ends[1] if uz > 0.0 else self.ends[0]          # the lower end
+        px, py, pz = cx + ux * s, cy + uy * s, cz + uz * s
+        if self.capsule:
+            pz -= self.radius
+        else:
+            # rim point: radius along (-e_z + u_z u) / sin(tilt), the most downward
+            # direction across the axis
+            sin = math.sqrt(max(0.0, 1.0 - uz * uz))
+            if sin > 1e-9:
+                k = self.radius / sin
+                px += k * uz * ux
+                py += k * uz * uy
+                pz += k * (uz * uz - 1.0)
+        bound = abs(vz) + math.sqrt(ox * ox + oy * oy + oz * oz) * self.arm
+        return (px, py, pz), vz + ox * (py - cy) - oy * (px - cx), bound
+
+    def before_step(self) -> None:
+        """Update the rods that can land in this step.  A rod whose lowest point
+        is farther from the plate than the collision margin (+ REACH_M) is not
+        looked at again for one step less than it needs at least to fall that
+        far (a bound from its speed, spin and the largest plate-frame gravity)."""
+        if not self.active:
+            return
+        dt = self.world.settings.time_step_s
+        for i in range(len(self.last)):
+            if self.wait[i] > 0:
+                self.wait[i] -= 1
+                continue
+            (_, _, pz), vz, bound = self.lowest_point(i)
+            gap = pz - self.reach
+            if gap > 0.0:
+                a = self.g_max
+                self.wait[i] = int((math.sqrt(bound * bound + 2.0 * a * gap) - bound) / a / dt) - 1
+                if self.wait[i] > 0:
+                    continue
+            if -vz < self.threshold:
+                continue
+            e = self.rod.restitution_at(-vz)
+            if abs(e - self.last[i]) > 1e-3:
+                self.world.set_restitution(i, e)
+                self.last[i] = e
+
+
+def roughness_rng(seed: int) -> np.random.Generator:
+    """The random stream of the surface tilts of the rod with this seed (its own,
+    so a rod's motion does not depend on the other rods in its world)."""
+    return np.random.default_rng([int(seed), 0x5107E])
+
+
+def rough_contact(world, i, points, forces, zc, dt, slopes, rng, slope_rad):
+    """Tilt the plate normal under each end of rod i that touches it.
+
+    points, forces : the rod's touching contact points [m] and normal forces [N]
+    in the last step.  An end (light or heavy: the sign of the point's axial
+    coordinate) *lands* when it carries force now and did not in the step
+    before; it then draws the slopes (a_x, a_y) ~ N(0, slope_rad^2) of the
+    surface patch it landed on and keeps them while it stays in contact.  The
+    force along the tilted normal (a_x, a_y, 1) has the horizontal part
+    (a_x, a_y) F_n (first order in a), applied at the mean contact point of the
+    end: for the landing step, as an impulse F_n dt at once (Bullet resolves a
+    collision, restitution included, in the step the contact appears); for
+    the following steps of a sustained contact, as a force during the next
+    step, so that friction balances it in the same solve (a rod resting on a
+    tilted patch stays put).  ``slopes`` (end -> slopes; None for the contact
+    the rod was released in) is updated in place.
+    """
+    (cx, cy, cz), (x, y, z, w) = world.com_pose_tuple(i)
+    # body z axis (toward the light end) and the geometric centre
+    ux, uy, uz = 2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)
+    gx, gy, gz = cx - ux * zc, cy - uy * zc, cz - uz * zc
+    acc = {}                                   # end -> [sum F, sum x, sum y, sum z, n]
+    for (px, py, pz), f in zip(points, forces):
+        e = END_LIGHT if (px - gx) * ux + (py - gy) * uy + (pz - gz) * uz > 0.0 else END_HEAVY
+        a = acc.get(e)
+        if a is None:
+            acc[e] = [f, px, py, pz, 1]
+        else:
+            a[0] += f; a[1] += px; a[2] += py; a[3] += pz; a[4] += 1
+    for e in (END_LIGHT, END_HEAVY):
+        if e not in acc:
+            slopes.pop(e, None)
+            continue
+        f, sx, sy, sz, k = acc[e]
+        point = (sx / k, sy / k, sz / k)
+        if e not in slopes:
+            a = slopes[e] = rng.normal(0.0, slope_rad, 2)
+            world.apply_impulse(i, point, (a[0] * f * dt, a[1] * f * dt, 0.0))
+        elif slopes[e] is not None:
+            a = slopes[e]
+            world.apply_force(i, point, (a[0] * f, a[1] * f, 0.0))
