@@ -177,3 +177,15 @@ class Simulation:
             self.advance(nxt - start)
             if progress is not None:
                 progress(nxt - start)
+
+
+class PoseRecorder:
+    """Operation keeping a copy of the positions (N, 2) and angles (N,) at each of its steps,
+    in ``positions`` and ``angles`` (lists)."""
+
+    def __init__(self):
+        self.positions, self.angles = [], []
+
+    def __call__(self, sim):
+        self.positions.append(sim.state.pos.copy())
+        self.angles.append(sim.state.theta.copy())

@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 
 from .params import ModelParams, RunParams
-from .simulation import Simulation
+from .simulation import PoseRecorder, Simulation
 from .state import State
 
 
@@ -29,13 +29,8 @@ def free_rod_tracks(model: ModelParams, run: RunParams, n_rods: int, sample_inte
                   noise=np.zeros((n, 3)), noise_step=-1, rng=rng)
     sim = Simulation(model, run, state, contacts=False)
     every = run.steps("sample_interval", sample_interval)
-    positions, angles = [], []
-
-    def record(s):
-        positions.append(s.state.pos.copy())
-        angles.append(s.state.theta.copy())
-
-    sim.attach(every, record)
+    record = sim.attach(every, PoseRecorder())
+    positions, angles = record.positions, record.angles
     sim.run_to(every * int(n_samples))
     times = np.arange(int(n_samples) + 1) * every * run.dt
     return times, np.array(positions), np.array(angles)

@@ -16,7 +16,7 @@ import numpy as np
 from rods_common import wall as stay
 
 from .params import ModelParams, ParameterError, RunParams
-from .simulation import Simulation
+from .simulation import PoseRecorder, Simulation
 from .state import State
 
 #: radius of the container of the wall runs (d): over 100 d along it the wall bends by 5 d
@@ -74,13 +74,8 @@ def wall_run(model: ModelParams, angle_deg: float, n_rods: int, t_end: float, t0
     state = start_state(int(n_rods), WALL_RADIUS, model.aspect_ratio, angle_deg, distance_l, seed)
     sim = Simulation(model, run, state)
     every = run.steps("sample_interval", sample_interval)
-    pos, theta = [], []
-
-    def record(s):
-        pos.append(s.state.pos.copy())
-        theta.append(s.state.theta.copy())
-
-    sim.attach(every, record)
+    record = sim.attach(every, PoseRecorder())
+    pos, theta = record.positions, record.angles
     sim.run_to(run.steps("t_end", t_end))
     g = geometry(np.array(pos), np.array(theta), WALL_RADIUS, model.aspect_ratio)
     t_s = np.arange(len(pos)) * every * run.dt * t0_s

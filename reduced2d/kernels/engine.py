@@ -27,7 +27,7 @@ import numpy as np
 from numba import prange
 
 from ._jit import jit_parallel, jit_serial
-from .forces import pair_entry, wall_contact
+from .forces import add_drive_and_substrate, add_wall, kick_drift, pair_entry
 from .neighbours import grid, scan_cells, spatial_order
 from .layout import (C_DAMPING, C_DRIVE, C_DRIVE_STD, C_DT, C_FRICTION_PAR, C_FRICTION_PERP,
                      C_FRICTION_ROT, C_HALF_CORE, C_INERTIA, C_MU, C_PERP_STD, C_RADIUS, C_SKIN,
@@ -134,31 +134,11 @@ def _rod_chunk(body, noise, ref, coef, inc_start, inc, contacts, lo, hi):
                 fx += inc[p, 0]
                 fy += inc[p, 1]
                 tq += inc[p, 2]
-            for end in (-1.0, 1.0):
-                px = x + end * h * ux
-                py = y + end * h * uy
-                wfx, wfy = wall_contact(px, py, radius, wall_k)
-                fx += wfx
-                fy += wfy
-                tq += (px - x) * wfy - (py - y) * wfx
-        f_par = drive + drive_std * noise[a, 0]
-        f_perp = perp_std * noise[a, 1]
-        fx += f_par * ux - f_perp * uy
-        fy += f_par * uy + f_perp * ux
-        v_par = vx * ux + vy * uy
-        v_perp = -vx * uy + vy * ux
-        g_par = g_par_c * v_par
-        g_perp = g_perp_c * v_perp
-        fx -= g_par * ux - g_perp * uy
-        fy -= g_par * uy + g_perp * ux
-        tq += torque_std * noise[a, 2] - g_rot * w
-        alpha = tq / inertia
-        vx += dt * fx
-        vy += dt * fy
-        w += dt * alpha
-        x += dt * vx
-        y += dt * vy
-        th = body[a, B_TH] + dt * w
+            fx, fy, tq = add_wall(fx, fy, tq, x, y, ux, uy, h, radius, wall_k)
+        fx, fy, tq = add_drive_and_substrate(fx, fy, tq, ux, uy, vx, vy, w, noise[a, 0], noise[a, 1],
+                                             noise[a, 2], drive, drive_std, perp_std, torque_std,
+                                             g_par_c, g_perp_c, g_rot)
+        x, y, vx, vy, w, th = kick_drift(x, y, vx, vy, w, body[a, B_TH], fx, fy, tq / inertia, dt)
         body[a, B_X] = x
         body[a, B_Y] = y
         body[a, B_VX] = vx

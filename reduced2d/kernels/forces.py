@@ -1,4 +1,6 @@
-"""Force laws of the 2D model as small scalar functions, apart from the loops that use them.
+"""Force laws of the 2D model and its kick-drift update, as small scalar functions apart from
+the loops that use them: the reference kernels and the production engine call the same ones,
+in the same order, so they give the same bits.
 
 Dimensionless units: length d, mass m, time t0 = sqrt(d/g), force m g.
 """
@@ -119,3 +121,51 @@ def wall_contact(px, py, radius, stiffness):
         return 0.0, 0.0
     f = stiffness * overlap * math.sqrt(overlap) / rho
     return -f * px, -f * py
+
+
+@jit_inline
+def add_wall(fx, fy, tq, x, y, ux, uy, half_core, radius, stiffness):
+    """``(fx, fy, tq)`` plus the wall's force on both end caps of the rod at (x, y) with axis
+    (ux, uy), and its torque about the rod's centre (each end added in turn)."""
+    for end in (-1.0, 1.0):
+        px = x + end * half_core * ux
+        py = y + end * half_core * uy
+        wfx, wfy = wall_contact(px, py, radius, stiffness)
+        fx += wfx
+        fy += wfy
+        tq += (px - x) * wfy - (py - y) * wfx
+    return fx, fy, tq
+
+
+@jit_inline
+def add_drive_and_substrate(fx, fy, tq, ux, uy, vx, vy, w, n_axial, n_perp, n_torque, drive, drive_std,
+                            perp_std, torque_std, friction_par, friction_perp, friction_rot):
+    """``(fx, fy, tq)`` plus the random drive (mean ``drive`` + ``drive_std`` n_axial along the
+    axis toward the light end, ``perp_std`` n_perp across it, torque ``torque_std`` n_torque)
+    and the substrate friction (anisotropic: ``friction_par`` along the axis, ``friction_perp``
+    across it, ``friction_rot`` on the spin w); n_* are the held unit Gaussian numbers."""
+    f_par = drive + drive_std * n_axial
+    f_perp = perp_std * n_perp
+    fx += f_par * ux - f_perp * uy
+    fy += f_par * uy + f_perp * ux
+    v_par = vx * ux + vy * uy
+    v_perp = -vx * uy + vy * ux
+    g_par = friction_par * v_par
+    g_perp = friction_perp * v_perp
+    fx -= g_par * ux - g_perp * uy
+    fy -= g_par * uy + g_perp * ux
+    tq += torque_std * n_torque - friction_rot * w
+    return fx, fy, tq
+
+
+@jit_inline
+def kick_drift(x, y, vx, vy, w, theta, fx, fy, alpha, dt):
+    """One semi-implicit Euler step of unit mass: velocities from the forces, then positions
+    from the new velocities. Returns (x, y, vx, vy, w, theta)."""
+    vx += dt * fx
+    vy += dt * fy
+    w += dt * alpha
+    x += dt * vx
+    y += dt * vy
+    theta += dt * w
+    return x, y, vx, vy, w, theta

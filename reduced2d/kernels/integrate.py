@@ -19,7 +19,7 @@ import numpy as np
 from numba import prange
 
 from ._jit import jit_parallel, jit_serial
-from .forces import pair_entry, wall_contact
+from .forces import add_drive_and_substrate, add_wall, kick_drift, pair_entry
 from .layout import (C_DAMPING, C_DRIVE, C_DRIVE_STD, C_DT, C_FRICTION_PAR, C_FRICTION_PERP,
                      C_FRICTION_ROT, C_HALF_CORE, C_INERTIA, C_MU, C_PERP_STD, C_RADIUS, C_SKIN,
                      C_STIFFNESS, C_TANGENTIAL, C_TORQUE_STD, C_WALL_STIFFNESS)
@@ -74,26 +74,12 @@ def _gather(pos, vel, omega, noise, ux, uy, coef, row_start, rev_start, rev, pai
                 fx += pair[m, 0]
                 fy += pair[m, 1]
                 tq += pair[m, 2]
-            for end in (-1.0, 1.0):
-                px = pos[i, 0] + end * h * ux[i]
-                py = pos[i, 1] + end * h * uy[i]
-                wfx, wfy = wall_contact(px, py, coef[C_RADIUS], coef[C_WALL_STIFFNESS])
-                fx += wfx
-                fy += wfy
-                tq += (px - pos[i, 0]) * wfy - (py - pos[i, 1]) * wfx
-        # axial drive toward the light end and optional perpendicular drive
-        f_par = coef[C_DRIVE] + coef[C_DRIVE_STD] * noise[i, 0]
-        f_perp = coef[C_PERP_STD] * noise[i, 1]
-        fx += f_par * ux[i] - f_perp * uy[i]
-        fy += f_par * uy[i] + f_perp * ux[i]
-        # substrate friction, anisotropic along / across the axis
-        v_par = vel[i, 0] * ux[i] + vel[i, 1] * uy[i]
-        v_perp = -vel[i, 0] * uy[i] + vel[i, 1] * ux[i]
-        g_par = coef[C_FRICTION_PAR] * v_par
-        g_perp = coef[C_FRICTION_PERP] * v_perp
-        fx -= g_par * ux[i] - g_perp * uy[i]
-        fy -= g_par * uy[i] + g_perp * ux[i]
-        tq += coef[C_TORQUE_STD] * noise[i, 2] - coef[C_FRICTION_ROT] * omega[i]
+            fx, fy, tq = add_wall(fx, fy, tq, pos[i, 0], pos[i, 1], ux[i], uy[i], h, coef[C_RADIUS],
+                                  coef[C_WALL_STIFFNESS])
+        fx, fy, tq = add_drive_and_substrate(
+            fx, fy, tq, ux[i], uy[i], vel[i, 0], vel[i, 1], omega[i], noise[i, 0], noise[i, 1], noise[i, 2],
+            coef[C_DRIVE], coef[C_DRIVE_STD], coef[C_PERP_STD], coef[C_TORQUE_STD], coef[C_FRICTION_PAR],
+            coef[C_FRICTION_PERP], coef[C_FRICTION_ROT])
         acc[i, 0] = fx
         acc[i, 1] = fy
         alpha[i] = tq / inertia
@@ -123,12 +109,8 @@ def accelerations(pos, vel, theta, omega, noise, coef, nlist, contacts, acc, alp
 @jit_parallel
 def _kick_drift(pos, vel, theta, omega, acc, alpha, dt, ref_pos, ref_theta, half_core, moved):
     for i in prange(pos.shape[0]):
-        vel[i, 0] += dt * acc[i, 0]
-        vel[i, 1] += dt * acc[i, 1]
-        omega[i] += dt * alpha[i]
-        pos[i, 0] += dt * vel[i, 0]
-        pos[i, 1] += dt * vel[i, 1]
-        theta[i] += dt * omega[i]
+        pos[i, 0], pos[i, 1], vel[i, 0], vel[i, 1], omega[i], theta[i] = kick_drift(
+            pos[i, 0], pos[i, 1], vel[i, 0], vel[i, 1], omega[i], theta[i], acc[i, 0], acc[i, 1], alpha[i], dt)
         dx = pos[i, 0] - ref_pos[i, 0]
         dy = pos[i, 1] - ref_pos[i, 1]
         moved[i] = math.sqrt(dx * dx + dy * dy) + half_core * abs(theta[i] - ref_theta[i])
