@@ -154,7 +154,8 @@ def write(outdir, plan, rows, single_rod_figures, calibrations, results, claims,
     text = [
         f"# Swarming and swirling of polar rods: reproduction ({plan['name']} plan)", "",
         f"**{holds} of {counted} claims hold** ({len(claims) - counted} extra check(s) not counted). Wall time "
-        f"{wall_seconds / 60:.1f} min. Collective runs: seeds {', '.join(map(str, c['seeds']))}, each to "
+        f"{wall_seconds / 60:.1f} min (this invocation; a rerun reuses what an earlier one wrote). "
+        f"Collective runs: seeds {', '.join(map(str, c['seeds']))}, each to "
         f"t = {c['t_end']:g} t0 (the large system to {c['large_t_end']:g} t0, runs that name their own end to "
         f"it), frames every {c['output_interval']:g} t0, analysed from where the fraction of rods at the wall "
         f"stops changing (at least {c['min_from_time']:g} t0). Errors: per seed, standard errors over "

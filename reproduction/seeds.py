@@ -6,8 +6,8 @@ larger of the block errors propagated to that mean (sqrt(sum e_s^2) / n) and the
 the seeds (their standard deviation over sqrt(n)): blocks of one seed are correlated when
 their time is shorter than the slowest relaxation, the seeds never are, so the scatter catches
 what the blocks miss. With one seed the error is its block error; a value missing in any seed
-is missing. Curves are averaged over the seeds; the box field and the last frame are the first
-seed's.
+is missing. Curves are averaged over the seeds, and the peak of the angle PDF is that of the
+averaged PDF; the box field and the last frame are the first seed's.
 """
 from __future__ import annotations
 
@@ -58,6 +58,15 @@ def _combine_curves(curves):
     return out
 
 
+def _peak(angle: dict, one_seed: dict) -> dict:
+    """The most populated bin of the seed-averaged angle PDF (a peak is not averaged over
+    seeds); its error half a bin, as for one seed."""
+    pdf = np.array([np.nan if v is None else v for v in angle["pdf"]], float)
+    if not np.any(np.isfinite(pdf)):
+        return {"value": None, "error": one_seed["error"]}
+    return {"value": float(angle["phi"][int(np.nanargmax(pdf))]), "error": one_seed["error"]}
+
+
 def combine(measures: list) -> dict:
     """One measure dict (the schema of :func:`reduced2d.analysis.measure`) from one per seed,
     with ``seeds`` (how many), ``windows`` (each seed's), ``stationary`` ({quantity: bool or
@@ -74,6 +83,7 @@ def combine(measures: list) -> dict:
                      "to_time": max(w["to_time"] for w in out["windows"]),
                      "frames": sum(w["frames"] for w in out["windows"])}
     out["curves"] = _combine_curves([m["curves"] for m in measures])
+    out["velocity_orientation_peak"] = _peak(out["curves"]["angle"], first["velocity_orientation_peak"])
     for key in ("model", "configuration", "last_positions", "last_angles"):
         if key in first:
             out[key] = first[key]

@@ -179,3 +179,14 @@ def test_integrated_time_and_the_error_of_a_correlated_mean_match_an_ar1_process
     assert np.mean(taus) == pytest.approx((1 + phi) / (1 - phi), rel=0.1)       # 19 frames
     assert np.mean(errors) == pytest.approx(np.std(means, ddof=1), rel=0.15)   # the error is the scatter
     assert math.isnan(integrated_time(np.ones(50)))
+
+
+def test_the_combined_angle_peak_is_the_peak_of_the_averaged_pdf():
+    phi = [-0.5, 0.0, 0.5]
+    seeds = [{"velocity_orientation_peak": {"value": p, "error": 0.25}, "halves": {q: [{"value": 1.0, "error": 0.1}] * 2
+              for q in ("wall_fraction", "Q")}, "window": {"from_time": 0.0, "to_time": 1.0, "frames": 10},
+              "curves": {"angle": {"phi": phi, "pdf": pdf}}}
+             for p, pdf in ((-0.5, [0.5, 0.45, 0.05]), (-0.5, [0.5, 0.45, 0.05]), (0.0, [0.0, 0.6, 0.4]))]
+    out = combine(seeds)
+    assert out["velocity_orientation_peak"] == {"value": 0.0, "error": 0.25}   # not the mean peak, -1/6
+    assert out["curves"]["angle"]["pdf"] == pytest.approx([1.0 / 3, 1.5 / 3, 0.5 / 3])

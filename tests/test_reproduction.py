@@ -326,3 +326,25 @@ def test_block_error_is_the_spread_of_block_values_and_none_with_a_gap():
     values[3] = np.inf
     assert np.isnan(value_and_error(lambda i: values[i].mean(), np.arange(10), blocks)["error"])
     assert np.isnan(value_and_error(lambda i: 1.0, np.arange(10), blocks[:1])["error"])
+
+
+def test_the_committed_full_results_have_the_current_schema():
+    """docs/results/full/claims.json: the claims the code makes now, with every key."""
+    from pathlib import Path
+    stored = json.loads((Path(__file__).resolve().parents[1] / "docs" / "results" / "full" / "claims.json").read_text())
+    now = _all_claims()
+    assert [c["claim"] for c in stored] == [c["claim"] for c in now]
+    for old, new in zip(stored, now):
+        assert set(old) == set(new)
+        assert old["quote"] == new["quote"] and old["criterion"].split(" (measured")[0] == \
+            new["criterion"].split(" (measured")[0]
+        assert old["holds"] in (True, False, None)
+
+
+def test_the_committed_full_results_quote_the_paper():
+    text = " ".join(_reference_text().split())
+    from pathlib import Path
+    stored = json.loads((Path(__file__).resolve().parents[1] / "docs" / "results" / "full" / "claims.json").read_text())
+    for entry in stored:
+        for part in entry["quote"].split(" [...] "):
+            assert " ".join(part.split()) in text, part
