@@ -12,10 +12,10 @@ import json
 import math
 import os
 import sys
-import tomllib
 from dataclasses import fields
 
 from rods_common.files import atomic_path, check_output, refuse_existing
+from rods_common.toml import load_tables
 
 from .bullet import EngineSettings
 from .rod import Rod
@@ -71,18 +71,15 @@ def _add_batch_options(p):
 
 
 def _base_config(a, gamma: float, duration_s: float, seeds) -> RunConfig:
+    known = {"rod": {f.name for f in fields(Rod)}, "engine": {f.name for f in fields(EngineSettings)},
+             "run": {"frame_rate_hz", "frequency_hz", "tilt_rad", "spacing_m"}}
     toml = {}
     if getattr(a, "config", None):
         try:
-            with open(a.config, "rb") as f:
-                toml = tomllib.load(f)
-        except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
-            raise ValueError(f"--config: {a.config} is not valid TOML ({err})") from None
-    known = {"rod": {f.name for f in fields(Rod)}, "engine": {f.name for f in fields(EngineSettings)},
-             "run": {"frame_rate_hz", "frequency_hz", "tilt_rad", "spacing_m"}}
+            toml = load_tables(a.config, tuple(known))
+        except ValueError as err:
+            raise ValueError(f"--config: {err}") from None
     for table, keys in toml.items():
-        if table not in known or not isinstance(keys, dict):
-            raise ValueError(f"config: unknown table [{table}] (allowed: rod, engine, run)")
         bad = set(keys) - known[table]
         if bad:
             raise ValueError(f"config: unknown key(s) {sorted(bad)} in [{table}]")

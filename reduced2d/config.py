@@ -9,7 +9,8 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import tomllib
+
+from rods_common.toml import load_tables
 
 from .params import ModelParams, ParameterError, RunParams, rod_area
 
@@ -24,21 +25,9 @@ def load_toml(path, extra_tables=()):
     """Read a TOML configuration file; unknown tables (other than ``extra_tables``) are a
     ParameterError (unknown keys are refused by :func:`build`)."""
     try:
-        with open(path, "rb") as fh:
-            data = tomllib.load(fh)
-    except FileNotFoundError:
-        raise ParameterError(f"config file {path} does not exist") from None
-    except IsADirectoryError:
-        raise ParameterError(f"config file {path} is a folder") from None
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
-        raise ParameterError(f"config file {path} is not valid TOML: {err}") from None
-    for table in data:
-        if table not in TABLES and table not in extra_tables:
-            allowed = ", ".join(f"[{t}]" for t in (*TABLES, *extra_tables))
-            raise ParameterError(f"unknown table [{table}] in {path} (allowed: {allowed})")
-        if not isinstance(data[table], dict):
-            raise ParameterError(f"{table} in {path} must be a table")
-    return data
+        return load_tables(path, (*TABLES, *extra_tables))
+    except ValueError as err:
+        raise ParameterError(str(err)) from None
 
 
 #: Keys of a [calibration] table: the drive of a calibrated rod at Gamma.

@@ -150,3 +150,18 @@ def test_the_shipped_plans_pass_their_own_check():
     assert plans.check(plans.quick()) is None and plans.check(plans.full()) is None
     assert plans.check(tiny_plan()) is None
     assert np.isfinite(plans.full()["collective"]["t_end"])
+
+
+def test_one_toml_reader_names_the_file_and_the_allowed_tables(tmp_path):
+    from rods_common.toml import load_tables
+    path = tmp_path / "c.toml"
+    path.write_text("[rod]\nx = 1\n[paint]\ncolour = 2\n")
+    with pytest.raises(ValueError, match=r"unknown table \[paint\] in .*c.toml \(allowed: \[rod\], \[run\]\)"):
+        load_tables(path, ("rod", "run"))
+    path.write_text("x = 1\n")
+    with pytest.raises(ValueError, match="x in .* must be a table"):
+        load_tables(path, ("x",))
+    with pytest.raises(ValueError, match="does not exist"):
+        load_tables(tmp_path / "none.toml", ("rod",))
+    path.write_text("[rod]\nx = 1\n")
+    assert load_tables(path, ("rod",)) == {"rod": {"x": 1}}
