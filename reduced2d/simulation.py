@@ -85,6 +85,7 @@ class Simulation:
         self.coef = coefficients(model, run)
         self._list = engine.empty_list()
         self.operations = []
+        self._operated_at = -1            # the last step at which the operations ran
         #: Trajectory frames that go with the state :meth:`from_checkpoint` restored (or None).
         self.checkpoint_frames = None
         #: The configuration saved with that checkpoint (or None).
@@ -95,14 +96,18 @@ class Simulation:
         self.operations.append((int(every_steps), operation))
         return operation
 
-    def frames_at(self, step: int) -> int:
-        """Trajectory frames written up to ``step`` on the schedule of ``run.output_interval``
-        (one at step 0, then one every output interval)."""
-        return step // self.run.steps("output_interval", self.run.output_interval) + 1
+    def frames_written(self) -> int:
+        """Trajectory frames the output schedule (one at step 0, then one every
+        ``run.output_interval``) has written by now: the frame of the current step counts
+        only once the operations have run at it (an interrupt between two calls of
+        :meth:`run_to`'s loop stops before them)."""
+        every = self.run.steps("output_interval", self.run.output_interval)
+        step = self.state.step
+        return (step if self._operated_at == step else step - 1) // every + 1
 
     def save_checkpoint(self, path, config: dict):
-        """Save the exact state (atomically) with the frame count of its step and ``config``."""
-        checkpoint.save(path, self.state, self.frames_at(self.state.step), config)
+        """Save the exact state (atomically) with :meth:`frames_written` and ``config``."""
+        checkpoint.save(path, self.state, self.frames_written(), config)
 
     @classmethod
     def from_checkpoint(cls, path, t_end=None) -> "Simulation":
@@ -169,6 +174,7 @@ class Simulation:
             for every, report in reporters:
                 if s.step % every == 0:
                     report(self)
+            self._operated_at = s.step
             if s.step >= end_step:
                 return
             events = [self.noise_steps] + [every for every, _ in reporters]

@@ -84,7 +84,7 @@ def test_calibration_killed_mid_bootstrap_leaves_no_file_and_reruns_to_the_same_
     proc = _start(CALIBRATE, cut)
     sweeps = [cut / "cal.json.sweeps" / f"aspect_{a}.h5" for a in (2, 3)]
     deadline = time.time() + 300
-    while time.time() < deadline and not all(len(io.completed(str(p))) == 6 for p in sweeps):
+    while time.time() < deadline and not all(_completed(p) == 6 for p in sweeps):
         assert proc.poll() is None, "the calibration ended before its sweeps were seen complete"
         time.sleep(0.1)
     time.sleep(1.0)                                # into the fits (bootstraps of 400)
@@ -123,3 +123,12 @@ def test_reproduction_killed_mid_plan_reruns_to_the_same_claims(tmp_path, plan_f
     assert kills >= 2, "the plan ended before two kills: test not exercised"
     _finish([*args, "cut"], tmp_path)
     assert _claims(tmp_path / "cut") == _claims(tmp_path / "ref")
+
+
+def _completed(path):
+    """Runs completed in a sweep file being written by another process; 0 while the file is
+    missing or caught mid-write (a read of a live file is retried, not trusted)."""
+    try:
+        return len(io.completed(str(path)))
+    except (OSError, KeyError):
+        return 0
