@@ -1,7 +1,7 @@
 """Grids of collective runs on any ``concurrent.futures.Executor``, resumable, with one index.
 
-A sweep configuration is a run configuration (``[model]``, ``[run]``, see :mod:`.config`) plus
-a ``[sweep]`` table whose keys are fields of ``[model]`` (or ``area_fraction``) or ``seed``, each
+A sweep configuration is a run configuration (``[model]``, ``[run]`` and optionally
+``[calibration]``, see :func:`.config.build`) plus a ``[sweep]`` table whose keys are fields of ``[model]`` (or ``area_fraction``) or ``seed``, each
 with a list of values; the grid is their Cartesian product. Point k writes its trajectory
 ``point_<k>.h5`` (with its checkpoint) and, once analysed, ``point_<k>.json`` (saved
 atomically). A point with its JSON is done and never recomputed; a point with a checkpoint
@@ -46,7 +46,9 @@ def points(data: dict):
             raise ParameterError(f"sweep key {key!r} must be a non-empty list")
         names.append(("run__" if key == "seed" else "model__") + key)
         values.append(vals)
-    base = {t: data.get(t, {}) for t in (*config.TABLES, "calibration") if t in data or t in config.TABLES}
+    base = {t: data.get(t, {}) for t in config.TABLES}
+    if "calibration" in data:
+        base["calibration"] = data["calibration"]
     grid = [dict(zip(names, combo)) for combo in itertools.product(*values)]
     for overrides in grid:          # validate every point before anything runs
         config.build(base, **overrides)
