@@ -261,10 +261,3 @@ def load(path=None) -> DriveTable:
     """DriveTable of a file (None: the shipped default, reduced2d/default_calibration.json)."""
     p = DEFAULT_PATH if path is None else Path(path)
     return DriveTable(read(p), str(p))
-
-
-def model_overrides(gamma: float, path=None, extrapolate: bool = False, noise: str = "all",
-                    aspect_ratio: float = 2.0) -> dict:
-    """What ``rods-collective run --gamma G [--aspect A] [--calibration FILE] [--noise N]
-    [--extrapolate]`` applies."""
-    return load(path).at(gamma, aspect_ratio, extrapolate=extrapolate, noise=noise)
