@@ -124,12 +124,25 @@ class PlateWorld:
         y = wall_y_m (rods on the side y < wall_y_m), WALL_HEIGHT_M tall, spanning the
         plate; its contact with a rod has the rod's friction and restitution (the
         container is aluminium like the plate).  Its contacts are in :meth:`wall_contacts`.
+    rod_rod_friction : if given, the rods collide with each other, with this Coulomb
+        coefficient; else they pass through each other (each rod is a lone rod).  Bullet
+        multiplies the two bodies' coefficients, so the rods get sqrt(mu_rr) and the plate
+        and wall lateral_friction / sqrt(mu_rr), which keeps every rod-plate and rod-wall
+        pair at the rod's lateral_friction (its rolling and spinning lengths are divided
+        by the plate's coefficient for the same reason).  The restitution of a rod-rod
+        contact is the product of the two rods' current values (:meth:`set_restitution`).
     """
 
     def __init__(self, rod: Rod, poses, gamma: float, frequency_hz: float,
                  settings: EngineSettings = EngineSettings(), flips=None,
-                 wall_y_m: float | None = None):
+                 wall_y_m: float | None = None, rod_rod_friction: float | None = None):
         self.rod, self.gamma, self.frequency_hz, self.settings = rod, gamma, frequency_hz, settings
+        self.collide = rod_rod_friction is not None
+        if self.collide and not (math.isfinite(rod_rod_friction) and 0.0 < rod_rod_friction <= 2.0):
+            raise ValueError(f"rod_rod_friction must be in (0, 2], got {rod_rod_friction!r}")
+        # each body's coefficient, such that the pairs' products are the wanted values
+        self._rod_mu = math.sqrt(rod_rod_friction) if self.collide else rod.lateral_friction
+        self._surface_mu = rod.lateral_friction / self._rod_mu if self.collide else 1.0
         self.s = float(settings.length_scale)
         self._w = 2 * math.pi * frequency_hz
         self.t_s = 0.0
@@ -166,7 +179,7 @@ class PlateWorld:
             zp = 0.0
         self.plate = pb.createMultiBody(baseMass=0.0, baseCollisionShapeIndex=plate_shape,
                                         basePosition=[0, 0, zp], physicsClientId=c)
-        pb.changeDynamics(self.plate, -1, lateralFriction=1.0, restitution=1.0,
+        pb.changeDynamics(self.plate, -1, lateralFriction=self._surface_mu, restitution=1.0,
                           rollingFriction=0.0, spinningFriction=0.0,
                           contactProcessingThreshold=0.0, physicsClientId=c)
 
@@ -179,7 +192,7 @@ class PlateWorld:
                 baseMass=0.0, baseCollisionShapeIndex=wall_shape,
                 basePosition=[0, (wall_y_m + WALL_THICKNESS_M / 2) * s, WALL_HEIGHT_M * s / 2],
                 physicsClientId=c)
-            pb.changeDynamics(self.wall, -1, lateralFriction=1.0, restitution=1.0,
+            pb.changeDynamics(self.wall, -1, lateralFriction=self._surface_mu, restitution=1.0,
                               rollingFriction=0.0, spinningFriction=0.0,
                               contactProcessingThreshold=0.0, physicsClientId=c)
             pb.setCollisionFilterGroupMask(self.wall, -1, 1, 2, physicsClientId=c)
@@ -231,10 +244,10 @@ class PlateWorld:
         c, s, rod, settings = self.cid, self.s, self.rod, self.settings
         inertia = rod.inertia_kg_m2() * s * s
         pb.changeDynamics(b, -1, mass=rod.mass_kg, localInertiaDiagonal=list(inertia),
-                          lateralFriction=rod.lateral_friction,
+                          lateralFriction=self._rod_mu,
                           restitution=rod.restitution,
-                          rollingFriction=rod.rolling_friction_m * s,
-                          spinningFriction=rod.spinning_friction_m * s,
+                          rollingFriction=rod.rolling_friction_m * s / self._surface_mu,
+                          spinningFriction=rod.spinning_friction_m * s / self._surface_mu,
                           linearDamping=0.0, angularDamping=0.0,
                           contactProcessingThreshold=0.0,
                           collisionMargin=settings.collision_margin_m * s,
@@ -245,8 +258,8 @@ class PlateWorld:
                           # angular velocity) to 100 by default
                           maxJointVelocity=1e9,
                           physicsClientId=c)
-        # Rods collide with the plate only (group 2, mask 1; plate is group 1).
-        pb.setCollisionFilterGroupMask(b, -1, 2, 1, physicsClientId=c)
+        # Rods collide with the plate (group 1) only, or also with each other (group 2).
+        pb.setCollisionFilterGroupMask(b, -1, 2, 3 if self.collide else 1, physicsClientId=c)
         self.rods.append(b)
 
     # ------------------------------------------------------------------ drive
@@ -304,22 +317,34 @@ class PlateWorld:
         gravity vertical, so a free rod's motion is the same up to this rotation; only
         the engine's own lab-fixed directions (its friction basis) are turned with it.
         The wall turns rigidly with the rod, so a contact with it is kept as it is."""
+        self.turn_rods_about_vertical([i], angle_rad)
+
+    def turn_rods_about_vertical(self, indices, angle_rad: float) -> None:
+        """Turn the rods ``indices``, their velocities and the wall (if any) rigidly by
+        ``angle_rad`` about the vertical through the rods' mean centre of mass: their
+        relative poses, and so their contacts with each other and with the wall, are kept."""
         c = self.cid
         ca, sa = math.cos(angle_rad), math.sin(angle_rad)
         qz = (0.0, 0.0, math.sin(0.5 * angle_rad), math.cos(0.5 * angle_rad))
-        b = self.rods[i]
-        p, q = pb.getBasePositionAndOrientation(b, physicsClientId=c)
-        v, w = pb.getBaseVelocity(b, physicsClientId=c)
-        pb.resetBasePositionAndOrientation(b, p, pb.multiplyTransforms((0, 0, 0), qz, (0, 0, 0), q)[1],
-                                           physicsClientId=c)
-        pb.resetBaseVelocity(b, [ca * v[0] - sa * v[1], sa * v[0] + ca * v[1], v[2]],
-                             [ca * w[0] - sa * w[1], sa * w[0] + ca * w[1], w[2]], physicsClientId=c)
-        if self.wall is not None:
-            pw, qw = pb.getBasePositionAndOrientation(self.wall, physicsClientId=c)
-            dx, dy = pw[0] - p[0], pw[1] - p[1]
+        centres = [pb.getBasePositionAndOrientation(self.rods[i], physicsClientId=c)[0] for i in indices]
+        px = sum(p[0] for p in centres) / len(centres)
+        py = sum(p[1] for p in centres) / len(centres)
+
+        def turn(body):
+            p, q = pb.getBasePositionAndOrientation(body, physicsClientId=c)
+            dx, dy = p[0] - px, p[1] - py
             pb.resetBasePositionAndOrientation(
-                self.wall, [p[0] + ca * dx - sa * dy, p[1] + sa * dx + ca * dy, pw[2]],
-                pb.multiplyTransforms((0, 0, 0), qz, (0, 0, 0), qw)[1], physicsClientId=c)
+                body, [px + ca * dx - sa * dy, py + sa * dx + ca * dy, p[2]],
+                pb.multiplyTransforms((0, 0, 0), qz, (0, 0, 0), q)[1], physicsClientId=c)
+
+        for i in indices:
+            b = self.rods[i]
+            v, w = pb.getBaseVelocity(b, physicsClientId=c)
+            turn(b)
+            pb.resetBaseVelocity(b, [ca * v[0] - sa * v[1], sa * v[0] + ca * v[1], v[2]],
+                                 [ca * w[0] - sa * w[1], sa * w[0] + ca * w[1], w[2]], physicsClientId=c)
+        if self.wall is not None:
+            turn(self.wall)
 
     def set_velocity(self, i: int, v_m_s, w_rad_s) -> None:
         pb.resetBaseVelocity(self.rods[i], list(np.asarray(v_m_s, float) * self.s),
@@ -364,6 +389,13 @@ class PlateWorld:
     def wall_contacts(self):
         """As :meth:`contacts`, for the rods' contacts with the wall (none without one)."""
         return [] if self.wall is None else self._contacts_with(self.wall, only=True)
+
+    def rod_gap_m(self, i: int, j: int, up_to_m: float) -> float:
+        """Distance [m] between the shapes of rods i and j (negative: overlap), or ``up_to_m``
+        if they are farther apart than that."""
+        points = pb.getClosestPoints(self.rods[i], self.rods[j], up_to_m * self.s,
+                                     physicsClientId=self.cid)
+        return min([cp[8] / self.s for cp in points], default=up_to_m)
 
     def _contacts_with(self, body: int, only: bool = False):
         """Touching contacts between ``body`` and the rods; ``only``: ask Bullet for that

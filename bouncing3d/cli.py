@@ -1,6 +1,7 @@
 """Command line: ``rods-bounce`` (also ``python -m bouncing3d``).
 
-Subcommands: run, sweep, scan, summary, plot, wall, wall-summary, convergence, drop.  Numbers go to
+Subcommands: run, sweep, scan, summary, plot, wall, wall-summary, collide, collide-summary,
+convergence, drop.  Numbers go to
 stdout as JSON with --json; errors exit with status 2 and one line on stderr.
 Options may also come from a TOML file (--config) with tables [rod], [engine]
 and [run]; command-line options override it.
@@ -57,7 +58,7 @@ def _check_counts(a) -> None:
         raise ValueError(f"--seeds must be in [1, {MAX_SEEDS}] (got {seeds})")
     for flag in ("out", "outdir"):
         path = getattr(a, flag, None)
-        if path is not None and a.cmd in ("run", "sweep", "wall", "scan", "plot"):
+        if path is not None and a.cmd in ("run", "sweep", "wall", "collide", "scan", "plot"):
             check_output(path, f"--{flag}", folder=(flag == "outdir"))
 
 
@@ -235,6 +236,44 @@ def cmd_wall_summary(a):
     _print(_json_clean(summarize_wall(a.file)), a.json)
 
 
+def cmd_collide(a):
+    from dataclasses import replace
+    from .collision import RELEASE_TILT_RAD, START_DISTANCE_L, run_collisions, summarize_collisions
+    from .sweep import parse_gammas, executor as sweep_executor
+    angles = parse_gammas(a.angles, "angles", 0.0, 150.0)
+    if not 1 <= a.pairs <= MAX_SEEDS:
+        raise ValueError(f"--pairs must be in [1, {MAX_SEEDS}] (got {a.pairs})")
+    base = _base_config(a, a.gamma, a.duration, [0, 1])
+    if a.tilt_rad is None and base.tilt_rad == 0.0:
+        base = replace(base, tilt_rad=RELEASE_TILT_RAD)
+    if a.rod_rod_friction is not None:
+        if not (math.isfinite(a.rod_rod_friction) and 0.0 < a.rod_rod_friction <= 2.0):
+            raise ValueError(f"--rod-rod-friction must be in (0, 2] (got {a.rod_rod_friction})")
+        base = replace(base, rod_rod_friction=a.rod_rod_friction)
+    distance = START_DISTANCE_L if a.distance_l is None else a.distance_l
+    with sweep_executor(a.workers, a.scheduler, own_default=True) as executor:
+        run_collisions(a.out, base, angles, range(a.first_pair, a.first_pair + a.pairs), executor,
+                       distance_l=distance, overwrite=a.overwrite, resume=a.resume)
+    _print_collisions(summarize_collisions(a.out), a.json)
+
+
+def _print_collisions(result: dict, as_json: bool) -> None:
+    if as_json:
+        print(json.dumps({"cases": _json_clean(result["cases"]), "by_approach": result["by_approach"]},
+                         indent=1, default=_jsonable))
+        return
+    _print(result["cases"], False)
+    for block in result["by_approach"]:
+        _print([{"gamma": block["gamma"], **row} for row in block["bins"]], False)
+
+
+def cmd_collide_summary(a):
+    from .collision import summarize_collisions
+    if not os.path.exists(a.file):
+        raise FileNotFoundError(f"no such file: {a.file}")
+    _print_collisions(summarize_collisions(a.file), a.json)
+
+
 def cmd_convergence(a):
     from .convergence import convergence
     base = _base_config(a, a.gamma, a.duration, range(a.seeds))
@@ -320,6 +359,30 @@ def build_parser() -> argparse.ArgumentParser:
     ws.add_argument("file")
     ws.add_argument("--json", action="store_true")
     ws.set_defaults(func=cmd_wall_summary)
+
+    co = sub.add_parser("collide", help="pairs of rods drifting into each other at given approach "
+                                        "angles -> HDF5 + collision statistics")
+    co.add_argument("--gamma", type=float, required=True, help="Gamma = A w^2 / g, 0 to 10")
+    co.add_argument("--aspect", dest="aspect_ratio", type=float, default=None,
+                    help="aspect ratio l/d (the paper's rod stretched; default its 2.0)")
+    co.add_argument("--angles", default="0:150:30",
+                    help="approach angles [deg] (0 head on, at most 150): start:stop:step or a,b,c")
+    co.add_argument("--pairs", type=int, default=8, help="pairs per angle")
+    co.add_argument("--first-pair", type=int, default=0)
+    co.add_argument("--duration", type=float, default=5.0, help="simulated seconds per pair")
+    co.add_argument("--distance-l", type=float, default=None,
+                    help="start distance of each centre from the meeting point, in rod lengths (default 1)")
+    co.add_argument("--rod-rod-friction", type=float, default=None,
+                    help="Coulomb coefficient of rod on rod (default 0.3, nylon on nylon)")
+    _add_batch_options(co)
+    _add_model_options(co)
+    co.set_defaults(func=cmd_collide)
+
+    cs = sub.add_parser("collide-summary", help="collision statistics per (Gamma, approach angle) of a "
+                                                "collision file, and against the measured approach angle")
+    cs.add_argument("file")
+    cs.add_argument("--json", action="store_true")
+    cs.set_defaults(func=cmd_collide_summary)
 
     c = sub.add_parser("convergence", help="rerun with half the time step and tighter settings")
     c.add_argument("--gamma", type=float, required=True)

@@ -10,8 +10,11 @@ Layout (schema ``polarrods.bouncing3d`` version 1)::
         impact_t_s, impact_phase_rad, impact_end, impact_flight_s (I,)
         liftoff_t_s (L,)
         wall_contact_t_s, wall_release_t_s (W,)       runs with a wall only
+        pair_gap_m (F,)                                two colliding rods only
     /runs/<name> of a wall experiment (kind "wall") are named by angle and seed
-                      and carry the attrs angle_deg, wall_distance_m as well
+                      and carry the attrs angle_deg, wall_distance_m as well; of a
+                      collision experiment (kind "collision"), by angle, pair and
+                      rod, with the attrs angle_deg, pair, rod
 
 A group is marked complete only after all its datasets are written, and the
 file is flushed after each group, so an interrupted sweep keeps every run
@@ -32,6 +35,7 @@ SCHEMA, SCHEMA_VERSION = "polarrods.bouncing3d", 1
 DATASETS = ("t_s", "com_m", "quat", "impact_t_s", "impact_phase_rad", "impact_end",
             "impact_flight_s", "liftoff_t_s")
 WALL_DATASETS = ("wall_contact_t_s", "wall_release_t_s")      # written when present
+PAIR_DATASETS = ("pair_gap_m",)                # written when present
 
 
 def versions() -> dict:
@@ -83,7 +87,7 @@ def append_run(path: str, gamma: float, result, name: str | None = None,
                        heading0_rad=float(result.heading0_rad),
                        max_penetration_m=float(result.max_penetration_m),
                        wall_s=float(result.wall_s), complete=False, **(attrs or {}))
-        present = [k for k in WALL_DATASETS if getattr(result, k, None) is not None]
+        present = [k for k in WALL_DATASETS + PAIR_DATASETS if getattr(result, k, None) is not None]
         for k in DATASETS + tuple(present):
             g.create_dataset(k, data=np.asarray(getattr(result, k)), compression="gzip"
                              if np.asarray(getattr(result, k)).size > 1000 else None)
@@ -140,7 +144,7 @@ def read(path: str) -> tuple[dict, dict]:
         for name, g in f["runs"].items():
             if not g.attrs.get("complete", False):
                 continue
-            r = {k: g[k][()] for k in DATASETS + WALL_DATASETS if k in g}
+            r = {k: g[k][()] for k in DATASETS + WALL_DATASETS + PAIR_DATASETS if k in g}
             r.update({k: v for k, v in g.attrs.items() if k != "complete"})
             runs.setdefault(float(r["gamma"]), []).append(r)
     for v in runs.values():

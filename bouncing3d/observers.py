@@ -4,8 +4,8 @@ of :func:`bouncing3d.run.simulate`.
 After every step the loop takes the step's plate contacts (:class:`PlateContacts`) and hands
 them to each observer in turn: :class:`PlateRoughness` (tilted patches under the ends that
 touch), :class:`Impacts` (impacts and lift-offs), :class:`FrameTurns` (the random turns
-that hide Bullet's lab-frame friction axes), :class:`WallContacts` and :class:`TrackRecorder`
-(the recorded poses). :class:`SpeedDependentRestitution` acts before each step. The order
+that hide Bullet's lab-frame friction axes), :class:`WallContacts`, :class:`RodPairGap`
+and :class:`TrackRecorder` (the recorded poses). :class:`SpeedDependentRestitution` acts before each step. The order
 is the order of the engine calls, so a run is the same whatever observes it.
 """
 from __future__ import annotations
@@ -101,6 +101,23 @@ class WallContacts:
         self.at_wall = now
 
 
+class RodPairGap:
+    """The gap between the shapes of rods 0 and 1 [m] (capped at ``cap_m``) at the release and
+    every ``every`` steps (the track's frames)."""
+
+    def __init__(self, world: PlateWorld, every: int, n_frames: int, cap_m: float):
+        self.world, self.every, self.cap = world, every, cap_m
+        self.gap_m = np.empty(n_frames)
+        self.gap_m[0] = world.rod_gap_m(0, 1, cap_m)
+        self.frame = 1
+
+    def after_step(self, step, t, contacts):
+        if step % self.every:
+            return
+        self.gap_m[self.frame] = self.world.rod_gap_m(0, 1, self.cap)
+        self.frame += 1
+
+
 class TrackRecorder:
     """The recorded pose (centre of mass [m], quaternion) of every rod, at the release and
     every ``every`` steps: as the world has it, or turned back by ``turns``."""
@@ -152,12 +169,16 @@ class FrameTurns:
     touches the plate and turned by an angle uniform in [0, 2 pi) at the first
     checked step after that with no manifold point on the plate.  Its recorded pose is the world
     pose turned back: com = a + R(-psi) (x - b), quat = q_z(-psi) q, with psi the sum
-    of its turns and a, b its recorded and world positions at the last turn."""
+    of its turns and a, b its recorded and world positions just after the last turn.
+
+    ``together``: the rods collide with each other, so all of them are turned at once, rigidly
+    about their mean centre of mass (their contacts kept), with the first rod's stream, at the first
+    checked step at which every rod is armed and none has a manifold point on the plate."""
 
     CHECK_EVERY = 8
 
-    def __init__(self, world: PlateWorld, seeds):
-        self.world = world
+    def __init__(self, world: PlateWorld, seeds, together: bool = False):
+        self.world, self.together = world, together
         self.rngs = [np.random.default_rng(turn_seed(s)) for s in seeds]
         self.psi = [0.0] * len(seeds)
         self.armed = [False] * len(seeds)
@@ -169,17 +190,28 @@ class FrameTurns:
         manifold is looked at every CHECK_EVERY steps only (a flight lasts longer)."""
         touching = contacts.points
         check = step % self.CHECK_EVERY == 0
+        for i in touching:
+            self.armed[i] = True
+        if not check:
+            return
+        if self.together:
+            group = range(len(self.armed))
+            if all(self.armed) and not any(i in touching or self.world.near_plate(i) for i in group):
+                self._turn(list(group), self.rngs[0])
+            return
         for i, armed in enumerate(self.armed):
-            if i in touching:
-                self.armed[i] = True
-            elif armed and check and not self.world.near_plate(i):
-                recorded, _ = self.pose(i)
-                angle = float(self.rngs[i].uniform(0.0, 2 * math.pi))
-                self.world_at[i] = self.world.com_pose(i)[0]
-                self.recorded_at[i] = recorded
-                self.world.turn_about_vertical(i, angle)
-                self.psi[i] += angle
-                self.armed[i] = False
+            if armed and i not in touching and not self.world.near_plate(i):
+                self._turn([i], self.rngs[i])
+
+    def _turn(self, group, rng) -> None:
+        angle = float(rng.uniform(0.0, 2 * math.pi))
+        recorded = [self.pose(i)[0] for i in group]
+        self.world.turn_rods_about_vertical(group, angle)
+        for i, r in zip(group, recorded):
+            self.recorded_at[i] = r
+            self.world_at[i] = self.world.com_pose(i)[0]
+            self.psi[i] += angle
+            self.armed[i] = False
 
     def pose(self, i: int):
         """(recorded centre of mass [m] (3,), recorded quaternion (x, y, z, w)) of rod i."""

@@ -2,7 +2,8 @@
 
 Each seed is one rod.  Several rods can share a world: they collide only with
 the plate, never with each other, so each rod's motion is that of a lone rod
-(tested in tests/test_bouncing3d_engine.py).  Everything here is SI and in the
+(tested in tests/test_bouncing3d_engine.py), unless ``rod_rod_friction`` makes
+them collide (the two-rod collisions of :mod:`bouncing3d.collision`).  Everything here is SI and in the
 plate frame (the plate's top face is z = 0); lab heights are z + A sin(w t).
 """
 from __future__ import annotations
@@ -16,9 +17,10 @@ from .bullet import EngineSettings, PlateWorld, G_M_S2
 from .rod import Rod
 from .geometry import end_heights, heading_quaternion, quat_mul
 from .observers import (FrameTurns, Impacts, Penetration, PlateContacts, PlateRoughness,
-                        SpeedDependentRestitution, TrackRecorder, WallContacts)
+                        RodPairGap, SpeedDependentRestitution, TrackRecorder, WallContacts)
 
 FREQUENCY_HZ = 75.0
+PAIR_GAP_CAP_L = 3.0      # the gap of two colliding rods is recorded up to this many rod lengths
 
 
 class RunError(RuntimeError):
@@ -56,6 +58,12 @@ class RunConfig:
     wall_distance_m : if given, a wall fixed to the plate at this distance [m] from
         every rod's starting centre, on the +y side (a rod heading pi/2 - a meets it
         at the angle of incidence a); at least half a rod length plus its radius.
+    starts : if given, each rod's release (x [m], y [m], heading [rad]), one per seed
+        (overriding spacing_m and heading_rad).
+    rod_rod_friction : if given, the rods collide with each other with this Coulomb
+        coefficient (nylon on nylon; see :class:`bouncing3d.bullet.PlateWorld`); a world of
+        colliding rods is turned as a whole (FrameTurns ``together``), and a world of two
+        records their gap in every frame.
     """
 
     gamma: float
@@ -71,6 +79,8 @@ class RunConfig:
     frame_turns: bool = True
     rod: Rod = field(default_factory=Rod)
     settings: EngineSettings = field(default_factory=EngineSettings)
+    starts: tuple | None = None
+    rod_rod_friction: float | None = None
 
     def __post_init__(self):
         _check("gamma", self.gamma, 0.0, 10.0)
@@ -85,6 +95,16 @@ class RunConfig:
             if self.frame_turns and len(self.seeds) > 1:
                 raise ValueError("a world with a wall and frame_turns holds one rod (seeds "
                                  f"{list(self.seeds)}): the wall turns with its rod")
+        if self.starts is not None:
+            if len(self.starts) != len(self.seeds) or not all(
+                    len(p) == 3 and all(isinstance(x, (int, float)) and np.isfinite(x) for x in p)
+                    for p in self.starts):
+                raise ValueError(f"starts must give (x_m, y_m, heading_rad) for each of the "
+                                 f"{len(self.seeds)} seeds, got {self.starts!r}")
+        if self.rod_rod_friction is not None:
+            _check("rod_rod_friction", self.rod_rod_friction, 1e-6, 2.0)
+            if self.wall_distance_m is not None:
+                raise ValueError("a world of colliding rods has no wall (wall_distance_m must be None)")
         if self.tie_break not in ("alternate", "plus", "minus"):
             raise ValueError(f"tie_break must be 'alternate', 'plus' or 'minus', got {self.tie_break!r}")
         if len(self.seeds) < 1:
@@ -103,8 +123,15 @@ class RunConfig:
         return self.gamma * G_M_S2 / (2 * np.pi * self.frequency_hz) ** 2
 
     def to_dict(self) -> dict:
+        """The configuration as JSON-ready data; ``starts`` and ``rod_rod_friction`` only
+        where given (files of lone rods keep their older form)."""
         d = asdict(self)
         d["seeds"] = list(self.seeds)
+        for key in ("starts", "rod_rod_friction"):
+            if d[key] is None:
+                del d[key]
+            elif key == "starts":
+                d[key] = [list(p) for p in d[key]]
         return d
 
 
@@ -118,7 +145,9 @@ class RunResult:
     impact_flight_s (free flight before the impact) all (I,); liftoff_t_s (L,);
     max_penetration_m the deepest contact seen; wall_s the world's wall time;
     with a wall, wall_contact_t_s (W,) the times a contact with it began and
-    wall_release_t_s the times one ended (else None).
+    wall_release_t_s the times one ended (else None); in a world of two colliding rods,
+    pair_gap_m (F,) the distance between their shapes at each frame [m] (capped at
+    PAIR_GAP_CAP_L rod lengths; else None).
     """
 
     seed: int
@@ -135,6 +164,7 @@ class RunResult:
     wall_s: float
     wall_contact_t_s: np.ndarray | None = None
     wall_release_t_s: np.ndarray | None = None
+    pair_gap_m: np.ndarray | None = None
 
 
 def _check(name, v, lo, hi):
@@ -162,7 +192,7 @@ def initial_tilt(seed: int, tilt_rad: float) -> float:
     return float(rng.uniform(-tilt_rad, tilt_rad))
 
 
-def initial_pose(rod: Rod, heading_rad: float, tilt_rad: float, x_m: float = 0.0):
+def initial_pose(rod: Rod, heading_rad: float, tilt_rad: float, x_m: float = 0.0, y_m: float = 0.0):
     """(geometric centre [m] (3,), quaternion (4,)) of a rod at rest on z = 0 with
     this heading and tilt (light end raised by tilt_rad, lower rim on the plate)."""
     qt = np.array([0.0, np.sin(-tilt_rad / 2), 0.0, np.cos(tilt_rad / 2)])  # about -y: +x up
@@ -173,7 +203,7 @@ def initial_pose(rod: Rod, heading_rad: float, tilt_rad: float, x_m: float = 0.0
     z = 0.5 * rod.length_m * np.sin(a) + rod.radius_m * np.cos(a)
     if rod.shape == "capsule":
         z = (0.5 * rod.length_m - rod.radius_m) * np.sin(a) + rod.radius_m
-    return np.array([x_m, 0.0, z]), q
+    return np.array([x_m, y_m, z]), q
 
 
 def simulate(config: RunConfig, progress=None) -> list[RunResult]:
@@ -190,25 +220,33 @@ def simulate(config: RunConfig, progress=None) -> list[RunResult]:
     """
     rod, st = config.rod, config.settings
     n = len(config.seeds)
-    headings = [config.heading_rad if config.heading_rad is not None else initial_heading(s)
-                for s in config.seeds]
-    poses = [initial_pose(rod, h, initial_tilt(s, config.tilt_rad), k * config.spacing_m)
-             for k, (h, s) in enumerate(zip(headings, config.seeds))]
+    if config.starts is not None:
+        places = [(x, y) for x, y, _ in config.starts]
+        headings = [h for _, _, h in config.starts]
+    else:
+        places = [(k * config.spacing_m, 0.0) for k in range(n)]
+        headings = [config.heading_rad if config.heading_rad is not None else initial_heading(s)
+                    for s in config.seeds]
+    poses = [initial_pose(rod, h, initial_tilt(s, config.tilt_rad), x, y)
+             for (x, y), h, s in zip(places, headings, config.seeds)]
     dt = st.time_step_s
     n_steps = int(round(config.duration_s / dt))
     every = int(round(1.0 / (config.frame_rate_hz * dt)))
     n_frames = n_steps // every + 1
     flips = [shape_flipped(s, config.tie_break) for s in config.seeds]
     t0 = time.perf_counter()
+    colliding = config.rod_rod_friction is not None
     with PlateWorld(rod, poses, config.gamma, config.frequency_hz, st, flips,
-                    config.wall_distance_m) as world:
+                    config.wall_distance_m, config.rod_rod_friction) as world:
         restitution = SpeedDependentRestitution(world, rod)
-        turns = FrameTurns(world, config.seeds) if config.frame_turns else None
+        turns = FrameTurns(world, config.seeds, together=colliding) if config.frame_turns else None
         track = TrackRecorder(world, every, n_frames, turns)
         depth, impacts = Penetration(n), Impacts(world, rod, config.frequency_hz)
         walls = WallContacts(world) if world.wall is not None else None
+        pair = RodPairGap(world, every, n_frames, PAIR_GAP_CAP_L * rod.length_m) \
+            if colliding and n == 2 else None
         observers = [depth] + ([PlateRoughness(world, rod, config.seeds)] if rod.roughness_slope_rad > 0 else [])
-        observers += [o for o in (impacts, turns, walls, track) if o is not None]
+        observers += [o for o in (impacts, turns, walls, pair, track) if o is not None]
         chunk = max(1, n_steps // 200)
         for step in range(1, n_steps + 1):
             restitution.before_step()
@@ -237,6 +275,8 @@ def simulate(config: RunConfig, progress=None) -> list[RunResult]:
         if walls is not None:
             out[-1].wall_contact_t_s = np.array(walls.onsets[i], float)
             out[-1].wall_release_t_s = np.array(walls.releases[i], float)
+        if pair is not None:
+            out[-1].pair_gap_m = pair.gap_m
     return out
 
 

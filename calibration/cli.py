@@ -85,6 +85,13 @@ def _parser():
     wc.add_argument("--wall-friction", type=float, default=None,
                     help="Coulomb coefficient of the 2D wall (default: the 2D model's)")
     wc.add_argument("--json", action="store_true", help="print as JSON on stdout")
+    cc = sub.add_parser("collide-compare", help="a rods-bounce collide file against pairs of calibrated "
+                                                "2D rods (docs/contacts.md)")
+    cc.add_argument("file", help="a rods-bounce collide file")
+    cc.add_argument("--calibration", default=None, help="calibration file (default: the shipped one)")
+    cc.add_argument("--noise", choices=("all", "axial"), default="all", help="2D noise channels")
+    cc.add_argument("--seed", type=int, default=0, help="seed of the 2D runs")
+    cc.add_argument("--json", action="store_true", help="print as JSON on stdout")
     plot = sub.add_parser("plot", help="figures of a calibration (default: the shipped one)")
     plot.add_argument("file", nargs="?", default=None)
     plot.add_argument("--outdir", default=".", help="directory of the PNG files (default .)")
@@ -284,6 +291,23 @@ def cmd_wall_compare(a):
               f"3D {_pm(esc['3d'], esc['3d_err'])}, 2D {_pm(esc['2d'], esc['2d_err'])}")
 
 
+def cmd_collide_compare(a):
+    from .contacts import compare_collisions
+    if not os.path.exists(a.file):
+        raise FileNotFoundError(f"no such file: {a.file}")
+    if a.seed < 0:
+        raise ValueError(f"--seed must be >= 0 (got {a.seed})")
+    out = compare_collisions(a.file, a.calibration, a.noise, a.seed)
+    if a.json:
+        print(json.dumps(out, indent=1))
+        return
+    for r in out["cases"]:
+        turn, contact = r["heading_change_abs_deg"], r["contact_time_s"]
+        print(f"Gamma={r['gamma']:g} A_r={r['aspect_ratio']:g} angle={r['angle_deg']:g}: |turn| "
+              f"3D {_pm(turn['3d'], turn['3d_err'])} deg, 2D {_pm(turn['2d'], turn['2d_err'])} deg; "
+              f"in contact 3D {_pm(contact['3d'], contact['3d_err'])} s, 2D {_pm(contact['2d'], contact['2d_err'])} s")
+
+
 def _one_line(err: Exception) -> str:
     """The first line of an error's message (h5py's hold several), or its repr."""
     text = str(err)
@@ -309,7 +333,7 @@ def main(argv=None) -> int:
     a.argv = argv
     try:
         {"run": cmd_run, "show": cmd_show, "plot": cmd_plot, "closure": cmd_closure,
-         "wall-compare": cmd_wall_compare}[a.command](a)
+         "wall-compare": cmd_wall_compare, "collide-compare": cmd_collide_compare}[a.command](a)
     except (ValueError, FileExistsError, FileNotFoundError, OSError) as e:
         print(f"rods-calibrate {a.command}: error: {_one_line(e)}", file=sys.stderr)
         return 2

@@ -104,6 +104,24 @@ def _parser():
     wall.add_argument("--wall-friction", type=float, default=None,
                       help="Coulomb coefficient of the wall (default: the model's)")
     wall.add_argument("--json", action="store_true", help="print the rows as JSON")
+    coll = sub.add_parser("collide", help="pairs of calibrated rods drifting into each other: their "
+                                          "collisions (the 2D side of rods-bounce collide)")
+    coll.add_argument("--gamma", type=float, required=True, help="calibrated Gamma of the drive")
+    coll.add_argument("--aspect", type=float, default=2.0, help="aspect ratio A_r (default 2)")
+    coll.add_argument("--angles", default="0:150:30",
+                      help="approach angles (deg; 0 head on, at most 150): start:stop:step or a,b,c")
+    coll.add_argument("--pairs", type=int, default=8, help="pairs per angle (1 to 400)")
+    coll.add_argument("--t-end", type=float, default=227.0, help="time per pair (t0; default 227 = 5 s)")
+    coll.add_argument("--distance-l", type=float, default=1.0,
+                      help="start distance of each centre from the meeting point, in rod lengths (default 1)")
+    coll.add_argument("--sample-interval", type=float, default=0.25,
+                      help="time between the samples the collisions are measured on (t0; default 0.25)")
+    coll.add_argument("--seed", type=int, default=0, help="random seed")
+    coll.add_argument("--calibration", default=None, help="calibration file (default: the shipped one)")
+    coll.add_argument("--noise", choices=drive_table.NOISE_CHOICES, default="all",
+                      help="every calibrated noise channel (default) or the axial drive only")
+    coll.add_argument("--extrapolate", action="store_true", help="allow Gamma or A_r outside the calibration")
+    coll.add_argument("--json", action="store_true", help="print the cases and bins as JSON")
     export = sub.add_parser("export", help="the trajectory as GSD, for OVITO, freud and HOOMD's tools")
     export.add_argument("file")
     export.add_argument("out", help="output .gsd file")
@@ -140,22 +158,35 @@ def _sweep(args):
     return {"points": rows}
 
 
-def _wall(args):
+def _calibrated_rods(args, max_angle: float, wall_friction=None):
+    """(angles, model, t0 in s) of the single-rod experiments: ``--angles`` in [0, max_angle],
+    the calibrated drive at ``--gamma`` and ``--aspect``."""
     from rods_common.ranges import parse_values
     from .params import ModelParams
-    from .wall import wall_summary
     try:
-        angles = parse_values(args.angles, "--angles", 0.0, 89.999)
+        angles = parse_values(args.angles, "--angles", 0.0, max_angle)
     except ValueError as err:
         raise ParameterError(str(err)) from None
     table = drive_table.load(args.calibration)
     drive = table.at(args.gamma, args.aspect, extrapolate=args.extrapolate, noise=args.noise)
-    t0_s = table.time_unit_s()
-    if args.wall_friction is not None:
-        drive["wall_friction_coefficient"] = args.wall_friction
-    model = ModelParams(aspect_ratio=args.aspect, **drive)
+    if wall_friction is not None:
+        drive["wall_friction_coefficient"] = wall_friction
+    return angles, ModelParams(aspect_ratio=args.aspect, **drive), table.time_unit_s()
+
+
+def _wall(args):
+    from .wall import wall_summary
+    angles, model, t0_s = _calibrated_rods(args, 89.999, args.wall_friction)
     return wall_summary(model, args.gamma, angles, args.seeds, args.t_end, t0_s,
                         distance_l=args.distance_l, seed=args.seed)
+
+
+def _collide(args):
+    from .collision import MAX_ANGLE_DEG, collide_summary
+    angles, model, t0_s = _calibrated_rods(args, MAX_ANGLE_DEG)
+    return collide_summary(model, args.gamma, angles, args.pairs, args.t_end, t0_s,
+                           distance_l=args.distance_l, seed=args.seed,
+                           sample_interval=args.sample_interval)
 
 
 def _info(path):
@@ -259,6 +290,8 @@ def main(argv=None):
             result = {"movie": args.out, "frames": frames}
         elif args.command == "wall":
             result = _wall(args)
+        elif args.command == "collide":
+            result = _collide(args)
         elif args.command == "export":
             from .export import write_gsd
             _check_folder(args.out, "out")

@@ -54,7 +54,8 @@ def encounter(t_s, gap_d, centre_distance_d, heading_deg, escape_distance_d, til
     return out
 
 
-def _mean_sem(values):
+def mean_sem(values):
+    """(mean, standard error) of the values that are not None; None where too few."""
     x = np.asarray([v for v in values if v is not None], float)
     if x.size == 0:
         return None, None
@@ -69,7 +70,7 @@ def summary(encounters) -> dict:
     incidence, touching, tilt and climb fractions (None where the model has no tilt)."""
     touched = [e for e in encounters if e["touched"]]
     out = {"n_rods": len(encounters), "n_touched": len(touched)}
-    out["residence_time_s"], out["residence_time_sem_s"] = _mean_sem(e["residence_s"] for e in touched)
+    out["residence_time_s"], out["residence_time_sem_s"] = mean_sem(e["residence_s"] for e in touched)
     out["escape_fraction"] = float(np.mean([e["escaped"] for e in touched])) if touched else None
     leaving = np.array([e["leaving_heading_deg"] for e in touched if e["escaped"]], float)
     out["leaving_heading_mean_deg"] = float(leaving.mean()) if leaving.size else None
@@ -80,5 +81,5 @@ def summary(encounters) -> dict:
                          ("touching_fraction", "touching_fraction_sem"),
                          ("tilt_fraction", "tilt_fraction_sem"),
                          ("climb_fraction", "climb_fraction_sem")):
-        out[key], out[sem_key] = _mean_sem(e[key] for e in touched)
+        out[key], out[sem_key] = mean_sem(e[key] for e in touched)
     return out
