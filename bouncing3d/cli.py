@@ -238,7 +238,7 @@ def cmd_wall_summary(a):
 
 def cmd_collide(a):
     from dataclasses import replace
-    from .collision import RELEASE_TILT_RAD, START_DISTANCE_L, run_collisions, summarize_collisions
+    from .collision import RELEASE_TILT_RAD, SEPARATION_L, run_collisions, summarize_collisions
     from .sweep import parse_gammas, executor as sweep_executor
     angles = parse_gammas(a.angles, "angles", 0.0, 150.0)
     if not 1 <= a.pairs <= MAX_SEEDS:
@@ -250,10 +250,9 @@ def cmd_collide(a):
         if not (math.isfinite(a.rod_rod_friction) and 0.0 < a.rod_rod_friction <= 2.0):
             raise ValueError(f"--rod-rod-friction must be in (0, 2] (got {a.rod_rod_friction})")
         base = replace(base, rod_rod_friction=a.rod_rod_friction)
-    distance = START_DISTANCE_L if a.distance_l is None else a.distance_l
     with sweep_executor(a.workers, a.scheduler, own_default=True) as executor:
         run_collisions(a.out, base, angles, range(a.first_pair, a.first_pair + a.pairs), executor,
-                       distance_l=distance, overwrite=a.overwrite, resume=a.resume)
+                       separation_l=a.separation_l, overwrite=a.overwrite, resume=a.resume)
     _print_collisions(summarize_collisions(a.out), a.json)
 
 
@@ -370,8 +369,8 @@ def build_parser() -> argparse.ArgumentParser:
     co.add_argument("--pairs", type=int, default=8, help="pairs per angle")
     co.add_argument("--first-pair", type=int, default=0)
     co.add_argument("--duration", type=float, default=5.0, help="simulated seconds per pair")
-    co.add_argument("--distance-l", type=float, default=None,
-                    help="start distance of each centre from the meeting point, in rod lengths (default 1)")
+    co.add_argument("--separation-l", type=float, default=2.0,
+                    help="distance between the released rods' centres, in rod lengths (default 2)")
     co.add_argument("--rod-rod-friction", type=float, default=None,
                     help="Coulomb coefficient of rod on rod (default 0.3, nylon on nylon)")
     _add_batch_options(co)

@@ -4,8 +4,9 @@ collide``, ``collide-summary``).
 
 Each (angle a, pair k) is one world of two rods that collide with each other (nylon on nylon,
 ``ROD_ROD_FRICTION``), seeds 2k and 2k + 1: rod a released at (-D, 0) heading 0, rod b at
-D (cos a, sin a) heading pi + a, D = ``distance_l`` rod lengths, so both aim at the origin
-and meet at the approach angle a (0 head on).  They are released lying, each end raised by a
+D (cos a, sin a) heading pi + a, so both aim at the origin and meet at the approach angle a
+(0 head on); D = S / (2 cos(a/2)) puts their centres S = ``separation_l`` rod lengths apart
+at every angle (they close in at 2 v cos(a/2), so they meet after D / v whatever a).  They are released lying, each end raised by a
 random tilt of up to ``RELEASE_TILT_RAD`` (so that they do not bounce in step), and the world
 is turned as a whole in the frame turns.  The file is a bouncing3d file of kind "collision"
 (see :mod:`bouncing3d.io`); the measure of a collision is :mod:`rods_common.collision`, the
@@ -31,8 +32,8 @@ from .run import RunConfig, simulate
 #: Coulomb coefficient of rod on rod: cast nylon 6 against itself, 0.32 dynamic (Shackelford,
 #: Materials Science and Engineering Handbook, CRC 2001, Table 399)
 ROD_ROD_FRICTION = 0.3
-#: default distance of each released rod's centre from the meeting point, in rod lengths
-START_DISTANCE_L = 1.0
+#: default distance between the released rods' centres, in rod lengths
+SEPARATION_L = 2.0
 #: default largest release tilt [rad]
 RELEASE_TILT_RAD = 0.2
 #: the largest approach angle a pair can be released at [deg] (at 180 they never meet)
@@ -43,26 +44,27 @@ def run_name(angle_deg: float, pair: int, rod: int) -> str:
     return f"angle_{angle_deg:.2f}_pair_{pair}_rod_{rod}"
 
 
-def starts(angle_deg: float, distance_m: float) -> tuple:
+def starts(angle_deg: float, separation_m: float) -> tuple:
     """The release (x [m], y [m], heading [rad]) of rods a and b of a pair meeting at
-    ``angle_deg`` at the origin."""
+    ``angle_deg`` at the origin, their centres ``separation_m`` apart."""
     a = math.radians(angle_deg)
-    return ((-distance_m, 0.0, 0.0), (distance_m * math.cos(a), distance_m * math.sin(a), math.pi + a))
+    d = 0.5 * separation_m / math.cos(0.5 * a)
+    return ((-d, 0.0, 0.0), (d * math.cos(a), d * math.sin(a), math.pi + a))
 
 
-def worlds(base: RunConfig, angles_deg, pairs, distance_l: float = START_DISTANCE_L) -> list[tuple]:
+def worlds(base: RunConfig, angles_deg, pairs, separation_l: float = SEPARATION_L) -> list[tuple]:
     """(angle, pair, RunConfig) of every world; ``base`` carries Gamma, duration, rod, tilt and
     rod_rod_friction (default ROD_ROD_FRICTION)."""
-    if not 0.5 < distance_l <= 10.0:
-        raise ValueError(f"distance_l must be in (0.5, 10] rod lengths, got {distance_l:g}")
+    if not 1.2 < separation_l <= 20.0:
+        raise ValueError(f"separation_l must be in (1.2, 20] rod lengths, got {separation_l:g}")
     for a in angles_deg:
         if not 0.0 <= a <= MAX_ANGLE_DEG:
             raise ValueError(f"angles must lie in [0, {MAX_ANGLE_DEG:g}] degrees, got {a:g}")
     if base.rod_rod_friction is None:
         base = replace(base, rod_rod_friction=ROD_ROD_FRICTION)
-    distance_m = distance_l * base.rod.length_m
+    separation_m = separation_l * base.rod.length_m
     return [(float(a), int(k), replace(base, seeds=(2 * int(k), 2 * int(k) + 1), heading_rad=None,
-                                       starts=starts(a, distance_m)))
+                                       starts=starts(a, separation_m)))
             for a in angles_deg for k in pairs]
 
 
@@ -72,14 +74,14 @@ def _work(job):
 
 
 def run_collisions(path: str, base: RunConfig, angles_deg, pairs, executor: Executor,
-                   distance_l: float = START_DISTANCE_L, overwrite: bool = False, resume: bool = False,
+                   separation_l: float = SEPARATION_L, overwrite: bool = False, resume: bool = False,
                    progress: bool | None = None) -> int:
     """Run every (angle, pair) into ``path``; ``resume`` skips pairs already complete.
     Returns the number of worlds run."""
-    todo = worlds(base, angles_deg, pairs, distance_l)
+    todo = worlds(base, angles_deg, pairs, separation_l)
     config = {"kind": "collision", "base": replace(todo[0][2], seeds=(0, 1), starts=None).to_dict(),
               "angles_deg": [float(a) for a in angles_deg], "pairs": [int(k) for k in pairs],
-              "distance_l": float(distance_l)}
+              "separation_l": float(separation_l)}
     if resume and os.path.exists(path):
         io.check_resume(path, config)
         done = io.completed(path)

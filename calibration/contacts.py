@@ -116,7 +116,7 @@ def compare_collisions(path_3d: str, calibration=None, noise: str = "all", seed:
         mine = [r for r in found["cases"] if r["gamma"] == gamma]
         model = ModelParams(aspect_ratio=aspect, **table.at(gamma, aspect, noise=noise))
         two_d = collide_summary(model, gamma, [r["angle_deg"] for r in mine], mine[0]["n_pairs"],
-                                mine[0]["duration_s"] / t0_s, t0_s, distance_l=float(config["distance_l"]),
+                                mine[0]["duration_s"] / t0_s, t0_s, separation_l=float(config["separation_l"]),
                                 seed=seed, sample_interval=frame_t0)
         keys = ("gamma", "aspect_ratio", "angle_deg", "n_touched", "duration_s")
         out["cases"] += [{**_paired(a, b, keys, COMPARED_COLLISIONS, _collision_error),

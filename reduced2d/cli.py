@@ -112,8 +112,8 @@ def _parser():
                       help="approach angles (deg; 0 head on, at most 150): start:stop:step or a,b,c")
     coll.add_argument("--pairs", type=int, default=8, help="pairs per angle (1 to 400)")
     coll.add_argument("--t-end", type=float, default=227.0, help="time per pair (t0; default 227 = 5 s)")
-    coll.add_argument("--distance-l", type=float, default=1.0,
-                      help="start distance of each centre from the meeting point, in rod lengths (default 1)")
+    coll.add_argument("--separation-l", type=float, default=2.0,
+                      help="distance between the released rods' centres, in rod lengths (default 2)")
     coll.add_argument("--sample-interval", type=float, default=0.25,
                       help="time between the samples the collisions are measured on (t0; default 0.25)")
     coll.add_argument("--seed", type=int, default=0, help="random seed")
@@ -185,7 +185,7 @@ def _collide(args):
     from .collision import MAX_ANGLE_DEG, collide_summary
     angles, model, t0_s = _calibrated_rods(args, MAX_ANGLE_DEG)
     return collide_summary(model, args.gamma, angles, args.pairs, args.t_end, t0_s,
-                           distance_l=args.distance_l, seed=args.seed,
+                           separation_l=args.separation_l, seed=args.seed,
                            sample_interval=args.sample_interval)
 
 

@@ -5,7 +5,8 @@ collision experiment of ``rods-bounce collide``, measured by the same
 The pairs of one approach angle share a container so large (PAIR_SPACING d between pairs, on
 a square grid about its centre) that a pair never meets another pair or the wall within a run
 of the lengths used. Pair k's rod a starts at c_k + (-D, 0) heading 0, rod b at
-c_k + D (cos a, sin a) heading pi + a (D = ``distance_l`` rod lengths), both at rest, as in 3D.
+c_k + D (cos a, sin a) heading pi + a, D = S / (2 cos(a/2)) with S = ``separation_l`` rod
+lengths between their centres, both at rest, as in 3D.
 """
 from __future__ import annotations
 
@@ -23,8 +24,8 @@ from .state import State
 
 #: distance between the meeting points of neighbouring pairs (d)
 PAIR_SPACING = 200.0
-#: default distance of each rod's centre from the meeting point, in rod lengths
-START_DISTANCE_L = 1.0
+#: default distance between the two rods' centres at the start, in rod lengths
+SEPARATION_L = 2.0
 #: the largest approach angle (deg)
 MAX_ANGLE_DEG = 150.0
 
@@ -37,14 +38,16 @@ def meeting_points(n_pairs: int) -> np.ndarray:
 
 
 def container_radius(n_pairs: int) -> float:
-    """Radius (d) leaving PAIR_SPACING between the outermost meeting points and the wall."""
+    """Radius (d) leaving PAIR_SPACING between the outermost meeting points and the wall (a
+    pair starts at most 0.5 S / cos(75 deg) < 40 d from its meeting point for S <= 4 l, l <= 5 d)."""
     return float(np.linalg.norm(meeting_points(n_pairs), axis=1).max() + PAIR_SPACING)
 
 
-def start_state(n_pairs: int, aspect_ratio: float, angle_deg: float, distance_l: float,
+def start_state(n_pairs: int, aspect_ratio: float, angle_deg: float, separation_l: float,
                 seed: int) -> State:
     """Rods at rest: rods 2k and 2k + 1 are rods a and b of pair k (module text)."""
-    a, dist = math.radians(angle_deg), distance_l * aspect_ratio
+    a = math.radians(angle_deg)
+    dist = 0.5 * separation_l * aspect_ratio / math.cos(0.5 * a)
     centres = meeting_points(n_pairs)
     pos = np.empty((2 * n_pairs, 2))
     pos[0::2] = centres + [-dist, 0.0]
@@ -68,7 +71,7 @@ def pair_gap(pos_a, theta_a, pos_b, theta_b, aspect_ratio) -> np.ndarray:
 
 
 def pair_run(model: ModelParams, angle_deg: float, n_pairs: int, t_end: float, t0_s: float,
-             sample_interval: float = 0.25, distance_l: float = START_DISTANCE_L, seed: int = 0,
+             sample_interval: float = 0.25, separation_l: float = SEPARATION_L, seed: int = 0,
              dt: float | None = None) -> list[dict]:
     """:func:`rods_common.collision.encounter` of each of ``n_pairs`` pairs at one approach
     angle; ``model`` gives the drive and the aspect ratio (its n_rods and radius are
@@ -80,14 +83,14 @@ def pair_run(model: ModelParams, angle_deg: float, n_pairs: int, t_end: float, t
         raise ParameterError(f"--pairs must be in [1, 400] (got {n_pairs})")
     if not (math.isfinite(t_end) and 1.0 <= t_end <= 1e5):
         raise ParameterError(f"--t-end must be in [1, 1e5] t0 (got {t_end:g})")
-    if not 0.5 < distance_l <= 10.0:
-        raise ParameterError(f"--distance-l must be in (0.5, 10] rod lengths (got {distance_l:g})")
+    if not 1.2 < separation_l <= 4.0:
+        raise ParameterError(f"--separation-l must be in (1.2, 4] rod lengths (got {separation_l:g})")
     model = dataclasses.replace(model, n_rods=2 * int(n_pairs), radius=container_radius(int(n_pairs)))
     step = RunParams().dt if dt is None else dt
     t_end = max(1, round(t_end / step)) * step              # whole numbers of steps
     sample_interval = max(1, round(sample_interval / step)) * step
     run = RunParams(t_end=t_end, seed=seed, dt=step)
-    sim = Simulation(model, run, start_state(int(n_pairs), model.aspect_ratio, angle_deg, distance_l, seed))
+    sim = Simulation(model, run, start_state(int(n_pairs), model.aspect_ratio, angle_deg, separation_l, seed))
     every = run.steps("sample_interval", sample_interval)
     record = sim.attach(every, PoseRecorder())
     sim.run_to(run.steps("t_end", t_end))

@@ -94,7 +94,9 @@ class ModelParams:
     restitution_speed: float = 0.1
     """Impact speed (d/t0) at which ``restitution`` holds."""
     friction_coefficient: float = 0.3
-    """Rod-rod dynamic Coulomb coefficient mu: |F_t| <= mu |F_n|."""
+    """Rod-rod dynamic Coulomb coefficient mu: |F_t| <= mu |F_n|.  Nylon on nylon: cast nylon
+    6 against itself 0.32 dynamic (Shackelford, Materials Science and Engineering Handbook,
+    CRC 2001, Table 399), the 3D rods' value too (bouncing3d.collision)."""
     tangential_damping: float = 20.0
     """Regularisation g_t (m / t0) of the Coulomb law: |F_t| = min(mu F_n, g_t |v_t|)."""
     wall_stiffness: float | None = None
@@ -102,8 +104,7 @@ class ModelParams:
     wall_friction_coefficient: float = 0.3
     """Coulomb coefficient of the wall against the slip of a rod end along it (regularised
     by ``tangential_damping`` like the rod-rod law): nylon on the container's anodized
-    aluminium, the 3D model's value (dynamic 0.32 for cast nylon 6 on steel, Shackelford,
-    Materials Science and Engineering Handbook, CRC 2001, Table 399); 0: the frictionless
+    aluminium, the 3D model's value (docs/bouncing3d.md, "Materials"); 0: the frictionless
     wall of the first model (docs/contacts.md)."""
 
     def __post_init__(self):

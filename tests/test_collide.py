@@ -88,10 +88,12 @@ def test_pair_gap_against_sampled_spherocylinders():
 
 
 def test_start_state_aims_both_rods_at_their_meeting_point():
-    s = coll2d.start_state(5, 2.0, 60.0, 1.0, seed=0)
+    s = coll2d.start_state(5, 2.0, 60.0, 2.0, seed=0)
     centres = coll2d.meeting_points(5)
     u = np.column_stack([np.cos(s.theta), np.sin(s.theta)])
-    assert np.allclose(s.pos + 2.0 * u, np.repeat(centres, 2, axis=0))
+    reach = 2.0 / math.cos(math.radians(30.0))          # S / (2 cos(a/2)), S = 2 l = 4 d
+    assert np.allclose(s.pos + reach * u, np.repeat(centres, 2, axis=0))
+    assert np.allclose(np.linalg.norm(s.pos[0::2] - s.pos[1::2], axis=1), 4.0)
     assert np.allclose(s.theta[1::2] - s.theta[0::2], math.pi + math.radians(60.0))
     assert np.linalg.norm(centres, axis=1).max() + 3 * 2.0 < coll2d.container_radius(5) - 100.0
 
@@ -115,7 +117,7 @@ def _crossing(contacts: bool):
     for 300 t0: (encounter, final headings (2,) deg)."""
     from reduced2d.params import RunParams
     from reduced2d.simulation import PoseRecorder, Simulation
-    state = coll2d.start_state(1, 2.0, 90.0, 1.0, seed=0)
+    state = coll2d.start_state(1, 2.0, 90.0, 2.0 * math.cos(math.radians(45.0)), seed=0)
     state.pos[1, 0] += 0.6
     run = RunParams(t_end=300.0)
     sim = Simulation(_noiseless(n_rods=2, radius=coll2d.container_radius(1)), run, state, contacts=contacts)
@@ -178,7 +180,7 @@ def _head_on(rod_rod_friction):
     from bouncing3d.rod import Rod
     from bouncing3d.run import RunConfig, simulate
     rod = Rod()
-    cfg = RunConfig(gamma=2.5, duration_s=1.5, seeds=(0, 1), starts=starts(0.0, 0.8 * rod.length_m),
+    cfg = RunConfig(gamma=2.5, duration_s=1.5, seeds=(0, 1), starts=starts(0.0, 1.6 * rod.length_m),
                     rod_rod_friction=rod_rod_friction, tilt_rad=0.1)
     return rod, simulate(cfg)
 
