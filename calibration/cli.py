@@ -91,6 +91,10 @@ def _parser():
     cc.add_argument("--calibration", default=None, help="calibration file (default: the shipped one)")
     cc.add_argument("--noise", choices=("all", "axial"), default="all", help="2D noise channels")
     cc.add_argument("--seed", type=int, default=0, help="seed of the 2D runs")
+    cc.add_argument("--restitution", type=float, default=None,
+                    help="rod-rod restitution of the 2D rods (default: the 2D model's)")
+    cc.add_argument("--friction-coefficient", type=float, default=None,
+                    help="rod-rod Coulomb coefficient of the 2D rods (default: the 2D model's)")
     cc.add_argument("--json", action="store_true", help="print as JSON on stdout")
     plot = sub.add_parser("plot", help="figures of a calibration (default: the shipped one)")
     plot.add_argument("file", nargs="?", default=None)
@@ -297,7 +301,8 @@ def cmd_collide_compare(a):
         raise FileNotFoundError(f"no such file: {a.file}")
     if a.seed < 0:
         raise ValueError(f"--seed must be >= 0 (got {a.seed})")
-    out = compare_collisions(a.file, a.calibration, a.noise, a.seed)
+    contact = {k: getattr(a, k) for k in ("restitution", "friction_coefficient") if getattr(a, k) is not None}
+    out = compare_collisions(a.file, a.calibration, a.noise, a.seed, contact)
     if a.json:
         print(json.dumps(out, indent=1))
         return

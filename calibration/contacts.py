@@ -95,11 +95,14 @@ def compare(path_3d: str, calibration=None, noise: str = "all", seed: int = 0,
     return out
 
 
-def compare_collisions(path_3d: str, calibration=None, noise: str = "all", seed: int = 0) -> dict:
+def compare_collisions(path_3d: str, calibration=None, noise: str = "all", seed: int = 0,
+                       contact: dict | None = None) -> dict:
     """Every case of a 3D collision file against pairs of 2D rods calibrated by
-    ``calibration`` (as many pairs, as long, sampled at the 3D frame rate): ``cases`` (per
-    Gamma and released angle) and ``by_approach`` (per Gamma and measured approach angle),
-    each quantity in 3D and 2D with errors and z."""
+    ``calibration`` (as many pairs, as long, sampled at the 3D frame rate), their rod-rod
+    contact law changed by ``contact`` (ModelParams fields, e.g. restitution,
+    friction_coefficient, replacing the model's defaults and the calibration's values): ``cases`` (per Gamma and released
+    angle) and ``by_approach`` (per Gamma and measured approach angle), each quantity in 3D
+    and 2D with errors and z."""
     from bouncing3d import io
     from bouncing3d.collision import summarize_collisions
     from reduced2d import drive_table
@@ -114,7 +117,7 @@ def compare_collisions(path_3d: str, calibration=None, noise: str = "all", seed:
     out = {"cases": [], "by_approach": []}
     for gamma in sorted({r["gamma"] for r in found["cases"]}):
         mine = [r for r in found["cases"] if r["gamma"] == gamma]
-        model = ModelParams(aspect_ratio=aspect, **table.at(gamma, aspect, noise=noise))
+        model = ModelParams(aspect_ratio=aspect, **{**table.at(gamma, aspect, noise=noise), **(contact or {})})
         two_d = collide_summary(model, gamma, [r["angle_deg"] for r in mine], mine[0]["n_pairs"],
                                 mine[0]["duration_s"] / t0_s, t0_s, separation_l=float(config["separation_l"]),
                                 seed=seed, sample_interval=frame_t0)

@@ -148,12 +148,15 @@ def fit_axial(taus, stat, se, settings, start=None):
     return {"F": F, "V": V, "gamma_friction": g, "tau_noise": tx}, float(2 * res.cost), res.x
 
 
-# 1/t0: rotational_friction / I of the heading fit.  The upper bound, a turning rate relaxed
-# in 0.1 t0 (2 ms), is far below the shortest fitted tau (0.5 s = 23 t0): a rod whose heading
-# is diffusive at every fitted tau sits there, and only its D_r is measured
-HEADING_RATE_BOUNDS = (1e-2, 10.0)
+# 1/t0: rotational_friction / I of the heading fit.  A rate far above 1 / (shortest fitted
+# tau, 0.5 s = 23 t0) leaves the free heading diffusive at every tau, so the heading
+# statistics measure only D_r there (the first fits sat at their bound, 10).  The turning of
+# two colliding rods does measure it: at A_r = 2, Gamma = 2 the 3D collisions' heading
+# changes are matched for rates of 1-2 / t0, missed at 10 (the 2D rod barely turns) and at
+# 0.65 (docs/contacts.md, "Two rods").  The upper bound is that rate
+HEADING_RATE_BOUNDS = (1e-2, 1.4)
 # 1/t0: relaxation rate of the sideways velocity; the lower bound (1000 t0 = 22 s) is
-# longer than any fitted tau, the upper one the heading's
+# longer than any fitted tau, the upper one a relaxation in 0.1 t0 (2 ms)
 SIDEWAYS_RATE_BOUNDS = (1e-3, 10.0)
 # rad^2: the sideways-path fit's turning feed is a small-angle expansion (sin dphi ~ dphi);
 # at a turn variance of 0.5 rad^2 within one sideways relaxation time <sin^2> is already

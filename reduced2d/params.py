@@ -88,9 +88,12 @@ class ModelParams:
     resist any turning)."""
     stiffness: float = 1.0e4
     """Hertz stiffness k_n (m g d^-3/2) of rod-rod contacts: force k_n delta^(3/2)."""
-    restitution: float = 0.5
+    restitution: float = 0.8
     """Normal restitution of a head-on rod-rod collision at ``restitution_speed``; it sets
-    the dashpot g_n delta^(1/2) (this restitution falls slowly with impact speed)."""
+    the dashpot g_n delta^(1/2) (this restitution falls slowly with impact speed).  0.8:
+    with it the 2D pairs stay in contact as long as the 3D rods' collisions do (with the
+    first value, 0.5, 40-60 % longer; docs/contacts.md, "Two rods"); the 3D pair's own
+    restitution is the product of the rods' e(v), 0.65-0.8."""
     restitution_speed: float = 0.1
     """Impact speed (d/t0) at which ``restitution`` holds."""
     friction_coefficient: float = 0.3
