@@ -238,7 +238,7 @@ def cmd_wall_summary(a):
 
 def cmd_collide(a):
     from dataclasses import replace
-    from .collision import RELEASE_TILT_RAD, SEPARATION_L, run_collisions, summarize_collisions
+    from .collision import RELEASE_TILT_RAD, run_collisions, summarize_collisions
     from .sweep import parse_gammas, executor as sweep_executor
     angles = parse_gammas(a.angles, "angles", 0.0, 150.0)
     if not 1 <= a.pairs <= MAX_SEEDS:

@@ -16,18 +16,17 @@ from __future__ import annotations
 
 import math
 import os
-import sys
-from concurrent.futures import Executor, as_completed
+from concurrent.futures import Executor
 from dataclasses import replace
 
 import numpy as np
-from tqdm import tqdm
 
 from rods_common import collision as meet
 
 from . import io
 from .geometry import rod_axis
 from .run import RunConfig, simulate
+from .sweep import run_worlds
 
 #: Coulomb coefficient of rod on rod: cast nylon 6 against itself, 0.32 dynamic (Shackelford,
 #: Materials Science and Engineering Handbook, CRC 2001, Table 399)
@@ -88,15 +87,14 @@ def run_collisions(path: str, base: RunConfig, angles_deg, pairs, executor: Exec
         todo = [w for w in todo if not all(run_name(w[0], w[1], r) in done for r in (0, 1))]
     else:
         io.create(path, "collision", config, overwrite=overwrite)
-    disable = (not sys.stderr.isatty()) if progress is None else (not progress)
-    futures = [executor.submit(_work, w) for w in todo]
-    with tqdm(total=len(futures), desc="pairs", unit="pair", disable=disable) as bar:
-        for fut in as_completed(futures):
-            angle, pair, w, results = fut.result()
-            for rod, r in enumerate(results):
-                io.append_run(path, w.gamma, r, name=run_name(angle, pair, rod),
-                              attrs={"angle_deg": angle, "pair": pair, "rod": rod})
-            bar.update(1)
+
+    def write(done):
+        angle, pair, w, results = done
+        for rod, r in enumerate(results):
+            io.append_run(path, w.gamma, r, name=run_name(angle, pair, rod),
+                          attrs={"angle_deg": angle, "pair": pair, "rod": rod})
+
+    run_worlds(executor, _work, todo, write, progress, unit="pair")
     return len(todo)
 
 

@@ -51,6 +51,25 @@ def executor(workers: int | None = None, scheduler: str | None = None, own_defau
     return common_executor(workers, scheduler, own_default, fresh=True)
 
 
+def run_worlds(executor: Executor, work, jobs, write, progress: bool | None = None,
+               unit: str = "world") -> None:
+    """Submit ``work(job)`` for every job and hand each result to ``write`` as it finishes
+    (the caller writes it to its file), with a progress bar (default: when stderr is a
+    terminal)."""
+    disable = (not sys.stderr.isatty()) if progress is None else (not progress)
+    futures = [executor.submit(work, job) for job in jobs]
+    with tqdm(total=len(futures), desc=unit + "s", unit=unit, disable=disable) as bar:
+        for fut in as_completed(futures):
+            write(fut.result())
+            bar.update(1)
+
+
+def _write_sweep_world(path: str, done) -> None:
+    gamma, results = done
+    for r in results:
+        io.append_run(path, gamma, r)
+
+
 def run_sweep(path: str, base: RunConfig, gammas, seeds, rods_per_world: int = 8,
               executor: Executor | None = None, overwrite: bool = False,
               resume: bool = False, progress: bool | None = None) -> int:
@@ -68,15 +87,8 @@ def run_sweep(path: str, base: RunConfig, gammas, seeds, rods_per_world: int = 8
         io.create(path, "sweep", config, overwrite=overwrite)
     own = executor is None
     ex = default_executor() if own else executor
-    disable = (not sys.stderr.isatty()) if progress is None else (not progress)
     try:
-        futs = [ex.submit(_work, w) for w in worlds]
-        with tqdm(total=len(futs), desc="worlds", unit="world", disable=disable) as bar:
-            for fut in as_completed(futs):
-                g, results = fut.result()
-                for r in results:
-                    io.append_run(path, g, r)
-                bar.update(1)
+        run_worlds(ex, _work, worlds, lambda done: _write_sweep_world(path, done), progress)
     finally:
         if own:
             ex.shutdown(cancel_futures=True)

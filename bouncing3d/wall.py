@@ -10,18 +10,17 @@ from __future__ import annotations
 
 import math
 import os
-import sys
-from concurrent.futures import Executor, as_completed
+from concurrent.futures import Executor
 from dataclasses import replace
 
 import numpy as np
-from tqdm import tqdm
 
 from rods_common import wall as stay
 
 from . import io
 from .run import RunConfig, simulate
 from .geometry import end_heights, rod_axis
+from .sweep import run_worlds
 
 #: default distance of the released rods' centres from the wall, in rod lengths
 START_DISTANCE_L = 1.5
@@ -69,15 +68,14 @@ def run_wall(path: str, base: RunConfig, angles_deg, seeds, executor: Executor, 
         todo = [w for w in todo if not all(run_name(angle_of(w), s) in done for s in w.seeds)]
     else:
         io.create(path, "wall", config, overwrite=overwrite)
-    disable = (not sys.stderr.isatty()) if progress is None else (not progress)
-    futures = [executor.submit(_work, w) for w in todo]
-    with tqdm(total=len(futures), desc="worlds", unit="world", disable=disable) as bar:
-        for fut in as_completed(futures):
-            w, results = fut.result()
-            for r in results:
-                io.append_run(path, w.gamma, r, name=run_name(angle_of(w), r.seed),
-                              attrs={"angle_deg": angle_of(w), "wall_distance_m": w.wall_distance_m})
-            bar.update(1)
+
+    def write(done):
+        w, results = done
+        for r in results:
+            io.append_run(path, w.gamma, r, name=run_name(angle_of(w), r.seed),
+                          attrs={"angle_deg": angle_of(w), "wall_distance_m": w.wall_distance_m})
+
+    run_worlds(executor, _work, todo, write, progress)
     return len(todo)
 
 

@@ -126,6 +126,7 @@ def compare_collisions(path_3d: str, calibration=None, noise: str = "all", seed:
                           **{k: {"3d": a[k], "2d": b[k]} for k in
                              ("approach_angle_deg", "heading_change_sd_deg", "heading_change_counts")},
                           "heading_change_edges_deg": a["heading_change_edges_deg"],
+                          "n_touched_2d": b["n_touched"],
                           "tilt_fraction_3d": a["tilt_fraction"]}
                          for a, b in zip(mine, two_d["cases"])]
         bins_3d = next(b["bins"] for b in found["by_approach"] if b["gamma"] == gamma)

@@ -260,3 +260,42 @@ def test_the_three_collision_commands_share_their_keys(tmp_path):
     bad = subprocess.run([sys.executable, "-m", "bouncing3d", "collide", "--gamma", "2", "--angles", "0,170",
                           "--out", str(tmp_path / "x.h5")], capture_output=True, text=True)
     assert bad.returncode == 2 and "angles" in bad.stderr
+
+
+# ---------------------------------------------------------------- 2D against 3D
+
+CHI2_6DOF_P001 = 22.46     # chi^2 quantile of 6 degrees of freedom at p = 0.001
+
+
+def _turn_chi2(rows_3d, **contact):
+    """Sum over the cases of z^2 of the mean heading change, 2D pairs (the shipped
+    calibration at Gamma = 2, A_r = 2, ``contact`` replacing its values) against the stored
+    3D collisions."""
+    from reduced2d import drive_table
+    table = drive_table.load()
+    t0_s = table.time_unit_s()
+    model = ModelParams(aspect_ratio=2.0, **{**table.at(2.0, 2.0, noise="all"), **contact})
+    two_d = coll2d.collide_summary(model, 2.0, [r["angle_deg"] for r in rows_3d], rows_3d[0]["n_pairs"],
+                                   rows_3d[0]["duration_s"] / t0_s, t0_s, sample_interval=0.005 / t0_s)
+    chi2 = 0.0
+    for a, b in zip(rows_3d, two_d["cases"]):
+        error = math.hypot(a["heading_change_abs_sem_deg"], b["heading_change_abs_sem_deg"])
+        chi2 += ((b["heading_change_abs_deg"] - a["heading_change_abs_deg"]) / error) ** 2
+    return chi2, model
+
+
+def test_2d_pairs_turn_in_collisions_as_the_3d_rods_do():
+    """The heading change per collision of rolling rods (A_r = 2, Gamma = 2, six approach
+    angles, 24 pairs each; the 3D side stored from rods-bounce collide): the shipped 2D
+    contact and calibration agree with it (chi^2 of the six means below its p = 0.001
+    quantile), and the first rule, the rotational friction at the heading fit's old bound
+    (10 I / t0, the torque noise scaled to keep D_r), fails: the 2D rods turned half as much."""
+    import pathlib
+    stored = json.loads((pathlib.Path(__file__).parent / "data" / "collisions_3d.json").read_text())
+    rows_3d = stored["files"]["g2_a2"]["cases"]
+    chi2, model = _turn_chi2(rows_3d)
+    assert chi2 < CHI2_6DOF_P001
+    old = 10.0 * model.inertia
+    chi2_old, _ = _turn_chi2(rows_3d, friction_rotational=old,
+                             torque_variance=model.torque_variance * (old / model.friction_rotational) ** 2)
+    assert chi2_old > CHI2_6DOF_P001
