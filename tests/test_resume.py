@@ -93,11 +93,15 @@ KILL_ARGS = ["--n", "100", "--radius", "12", "--F", "0.5", "--V", "0.3", "--t-en
 
 def test_many_sigkills_at_random_moments_leave_a_readable_file_and_resume_bit_identical(tmp_path):
     """Frames every 5 steps, a checkpoint every 50 frames; ten SIGKILLs at random moments
-    (inside frame writes, checkpoint saves, start-up); after each the file reads as a prefix of
-    the uninterrupted run, and the resumed run ends identical to it."""
+    (inside frame writes, checkpoint saves, start-up: between a quarter and the whole of the
+    uninterrupted run's wall time, so that a loaded machine still kills it mid-run); after
+    each the file reads as a prefix of the uninterrupted run, and the resumed run ends
+    identical to it."""
     ref, cut = tmp_path / "ref.h5", tmp_path / "cut.h5"
+    started = time.perf_counter()
     done = _cli("run", *KILL_ARGS, "--out", str(ref))
     assert done.returncode == 0, done.stderr
+    wall_s = time.perf_counter() - started
     whole = _arrays(ref)
     rng = np.random.default_rng(2026)
     ckpt = str(cut) + ".checkpoint"
@@ -109,7 +113,7 @@ def test_many_sigkills_at_random_moments_leave_a_readable_file_and_resume_bit_id
             cmd = ["run", *KILL_ARGS, "--out", str(cut), "--overwrite"]
         proc = subprocess.Popen([sys.executable, "-m", "reduced2d", *cmd],
                                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        time.sleep(rng.uniform(1.0, 4.0))
+        time.sleep(rng.uniform(0.25, 1.0) * wall_s)
         proc.send_signal(signal.SIGKILL)
         proc.wait()
         if not os.path.exists(cut):
