@@ -292,6 +292,9 @@ def main(argv=None):
             result = _wall(args)
         elif args.command == "collide":
             result = _collide(args)
+            if not args.json:                       # the cases, then the bins, one line each
+                result = result["cases"] + [{"gamma": b["gamma"], **row} for b in result["by_approach"]
+                                            for row in b["bins"]]
         elif args.command == "export":
             from .export import write_gsd
             _check_folder(args.out, "out")
