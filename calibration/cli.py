@@ -78,24 +78,20 @@ def _parser():
     clo.add_argument("--json", action="store_true", help="print as JSON on stdout")
     wc = sub.add_parser("wall-compare", help="a rods-bounce wall file against the calibrated 2D rods "
                                              "at the same wall (docs/contacts.md)")
-    wc.add_argument("file", help="a rods-bounce wall file")
-    wc.add_argument("--calibration", default=None, help="calibration file (default: the shipped one)")
-    wc.add_argument("--noise", choices=("all", "axial"), default="all", help="2D noise channels")
-    wc.add_argument("--seed", type=int, default=0, help="seed of the 2D runs")
-    wc.add_argument("--wall-friction", type=float, default=None,
-                    help="Coulomb coefficient of the 2D wall (default: the 2D model's)")
-    wc.add_argument("--json", action="store_true", help="print as JSON on stdout")
     cc = sub.add_parser("collide-compare", help="a rods-bounce collide file against pairs of calibrated "
                                                 "2D rods (docs/contacts.md)")
-    cc.add_argument("file", help="a rods-bounce collide file")
-    cc.add_argument("--calibration", default=None, help="calibration file (default: the shipped one)")
-    cc.add_argument("--noise", choices=("all", "axial"), default="all", help="2D noise channels")
-    cc.add_argument("--seed", type=int, default=0, help="seed of the 2D runs")
+    for sp, kind in ((wc, "wall"), (cc, "collide")):
+        sp.add_argument("file", help=f"a rods-bounce {kind} file")
+        sp.add_argument("--calibration", default=None, help="calibration file (default: the shipped one)")
+        sp.add_argument("--noise", choices=("all", "axial"), default="all", help="2D noise channels")
+        sp.add_argument("--seed", type=int, default=0, help="seed of the 2D runs")
+        sp.add_argument("--json", action="store_true", help="print as JSON on stdout")
+    wc.add_argument("--wall-friction", type=float, default=None,
+                    help="Coulomb coefficient of the 2D wall (default: the 2D model's)")
     cc.add_argument("--restitution", type=float, default=None,
                     help="rod-rod restitution of the 2D rods (default: the 2D model's)")
     cc.add_argument("--friction-coefficient", type=float, default=None,
                     help="rod-rod Coulomb coefficient of the 2D rods (default: the 2D model's)")
-    cc.add_argument("--json", action="store_true", help="print as JSON on stdout")
     plot = sub.add_parser("plot", help="figures of a calibration (default: the shipped one)")
     plot.add_argument("file", nargs="?", default=None)
     plot.add_argument("--outdir", default=".", help="directory of the PNG files (default .)")

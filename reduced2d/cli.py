@@ -89,39 +89,32 @@ def _parser():
     movie.add_argument("--no-progress", action="store_true", help="no progress bar")
     wall = sub.add_parser("wall", help="single calibrated rods drifting into a flat wall: their stays "
                                        "(the 2D side of rods-bounce wall)")
-    wall.add_argument("--gamma", type=float, required=True, help="calibrated Gamma of the drive")
-    wall.add_argument("--aspect", type=float, default=2.0, help="aspect ratio A_r (default 2)")
-    wall.add_argument("--angles", default="0:80:10", help="angles of incidence (deg): start:stop:step or a,b,c")
+    coll = sub.add_parser("collide", help="pairs of calibrated rods drifting into each other: their "
+                                          "collisions (the 2D side of rods-bounce collide)")
+    for sp, angles, angle_help in (
+            (wall, "0:80:10", "angles of incidence (deg): start:stop:step or a,b,c"),
+            (coll, "0:150:30", "approach angles (deg; 0 head on, at most 150): start:stop:step or a,b,c")):
+        sp.add_argument("--gamma", type=float, required=True, help="calibrated Gamma of the drive")
+        sp.add_argument("--aspect", type=float, default=2.0, help="aspect ratio A_r (default 2)")
+        sp.add_argument("--angles", default=angles, help=angle_help)
+        sp.add_argument("--seed", type=int, default=0, help="random seed")
+        sp.add_argument("--calibration", default=None, help="calibration file (default: the shipped one)")
+        sp.add_argument("--noise", choices=drive_table.NOISE_CHOICES, default="all",
+                        help="every calibrated noise channel (default) or the axial drive only")
+        sp.add_argument("--extrapolate", action="store_true", help="allow Gamma or A_r outside the calibration")
+        sp.add_argument("--json", action="store_true", help="print the results as JSON")
     wall.add_argument("--seeds", type=int, default=8, help="rods per angle (1 to 31)")
     wall.add_argument("--t-end", type=float, default=900.0, help="time per rod (t0; default 900 = 20 s)")
     wall.add_argument("--distance-l", type=float, default=1.5,
                       help="start distance of the centres from the wall, in rod lengths (default 1.5)")
-    wall.add_argument("--seed", type=int, default=0, help="random seed")
-    wall.add_argument("--calibration", default=None, help="calibration file (default: the shipped one)")
-    wall.add_argument("--noise", choices=drive_table.NOISE_CHOICES, default="all",
-                      help="every calibrated noise channel (default) or the axial drive only")
-    wall.add_argument("--extrapolate", action="store_true", help="allow Gamma or A_r outside the calibration")
     wall.add_argument("--wall-friction", type=float, default=None,
                       help="Coulomb coefficient of the wall (default: the model's)")
-    wall.add_argument("--json", action="store_true", help="print the rows as JSON")
-    coll = sub.add_parser("collide", help="pairs of calibrated rods drifting into each other: their "
-                                          "collisions (the 2D side of rods-bounce collide)")
-    coll.add_argument("--gamma", type=float, required=True, help="calibrated Gamma of the drive")
-    coll.add_argument("--aspect", type=float, default=2.0, help="aspect ratio A_r (default 2)")
-    coll.add_argument("--angles", default="0:150:30",
-                      help="approach angles (deg; 0 head on, at most 150): start:stop:step or a,b,c")
     coll.add_argument("--pairs", type=int, default=8, help="pairs per angle (1 to 400)")
     coll.add_argument("--t-end", type=float, default=227.0, help="time per pair (t0; default 227 = 5 s)")
     coll.add_argument("--separation-l", type=float, default=2.0,
                       help="distance between the released rods' centres, in rod lengths (default 2)")
     coll.add_argument("--sample-interval", type=float, default=0.25,
                       help="time between the samples the collisions are measured on (t0; default 0.25)")
-    coll.add_argument("--seed", type=int, default=0, help="random seed")
-    coll.add_argument("--calibration", default=None, help="calibration file (default: the shipped one)")
-    coll.add_argument("--noise", choices=drive_table.NOISE_CHOICES, default="all",
-                      help="every calibrated noise channel (default) or the axial drive only")
-    coll.add_argument("--extrapolate", action="store_true", help="allow Gamma or A_r outside the calibration")
-    coll.add_argument("--json", action="store_true", help="print the cases and bins as JSON")
     export = sub.add_parser("export", help="the trajectory as GSD, for OVITO, freud and HOOMD's tools")
     export.add_argument("file")
     export.add_argument("out", help="output .gsd file")
