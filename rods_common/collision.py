@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .wall import TILT_RAD, mean_sem
+from .wall import TILT_RAD, first_stay, mean_sem
 
 #: two rods touch when the gap between their shapes is at most this [d]
 TOUCH_GAP_D = 0.05
@@ -42,13 +42,10 @@ def encounter(t_s, gap_d, heading_a_deg, heading_b_deg, tilt_a_rad=None, tilt_b_
     collision (wrapped into (-180, 180]), for separated pairs.
     """
     t, gap = np.asarray(t_s, float), np.asarray(gap_d, float)
-    touching = np.nonzero(gap <= TOUCH_GAP_D)[0]
-    if touching.size == 0:
+    found = first_stay(gap <= TOUCH_GAP_D, gap > SEPARATION_GAP_D)
+    if found is None:
         return {"touched": False}
-    k0 = int(touching[0])
-    apart = np.nonzero(gap[k0:] > SEPARATION_GAP_D)[0]
-    separated = apart.size > 0
-    k1 = k0 + int(apart[0]) if separated else len(t) - 1
+    k0, k1, separated = found
     ha, hb = np.asarray(heading_a_deg, float), np.asarray(heading_b_deg, float)
     approach = abs(float(wrap_deg(ha[k0] - hb[k0] - 180.0)))
     stay = gap[k0:k1 + 1] <= TOUCH_GAP_D

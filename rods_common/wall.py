@@ -22,6 +22,18 @@ CLIMB_D = 0.5
 ANGLE_EDGES_DEG = tuple(range(0, 181, 20))
 
 
+def first_stay(touching, left):
+    """(k0, k1, ended) of the first stay in frames with the boolean series ``touching`` and
+    ``left`` (F,): k0 the first touching frame, k1 the first later frame that has ``left``
+    (ended True), or the last frame (ended False); None if no frame touches."""
+    touched = np.nonzero(touching)[0]
+    if touched.size == 0:
+        return None
+    k0 = int(touched[0])
+    away = np.nonzero(left[k0:])[0]
+    return (k0, k0 + int(away[0]), True) if away.size else (k0, len(touching) - 1, False)
+
+
 def encounter(t_s, gap_d, centre_distance_d, heading_deg, escape_distance_d, tilt_rad=None,
               climb_d=None) -> dict:
     """One rod's first stay at the wall.
@@ -37,13 +49,10 @@ def encounter(t_s, gap_d, centre_distance_d, heading_deg, escape_distance_d, til
     frame (``escaped`` False).
     """
     t, gap, centre = (np.asarray(x, float) for x in (t_s, gap_d, centre_distance_d))
-    touching = np.nonzero(gap <= TOUCH_GAP_D)[0]
-    if touching.size == 0:
+    stay = first_stay(gap <= TOUCH_GAP_D, centre > escape_distance_d)
+    if stay is None:
         return {"touched": False}
-    k0 = int(touching[0])
-    away = np.nonzero(centre[k0:] > escape_distance_d)[0]
-    escaped = away.size > 0
-    k1 = k0 + int(away[0]) if escaped else len(t) - 1
+    k0, k1, escaped = stay
     heading = np.asarray(heading_deg, float)
     out = {"touched": True, "first_contact_s": float(t[k0]), "escaped": bool(escaped),
            "residence_s": float(t[k1] - t[k0]), "incidence_deg": float(heading[k0]),
