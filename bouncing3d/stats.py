@@ -196,6 +196,30 @@ def mean_sem(values):
     return float(np.mean(v)), sem
 
 
+def split_run(run: dict, parts: int = 2) -> list:
+    """``run`` (as for :func:`run_statistics`) cut into ``parts`` consecutive runs of equal
+    duration: each keeps its frames and the impacts (and lift-offs) that fall in its time
+    span; the other entries are shared."""
+    t = np.asarray(run["t_s"])
+    edges = np.linspace(t[0], t[-1], parts + 1)
+    frames = np.array_split(np.arange(t.size), parts)
+    out = []
+    for k, idx in enumerate(frames):
+        lo, hi = edges[k], edges[k + 1]
+        piece = dict(run)
+        for key in ("t_s", "com_m", "quat"):
+            piece[key] = np.asarray(run[key])[idx]
+        hit = (np.asarray(run["impact_t_s"]) >= lo) & (np.asarray(run["impact_t_s"]) < hi)
+        for key in ("impact_t_s", "impact_phase_rad", "impact_end", "impact_flight_s"):
+            if key in run:
+                piece[key] = np.asarray(run[key])[hit]
+        if "liftoff_t_s" in run:
+            lift = np.asarray(run["liftoff_t_s"])
+            piece["liftoff_t_s"] = lift[(lift >= lo) & (lift < hi)]
+        out.append(piece)
+    return out
+
+
 def summarize(runs_by_gamma: dict, frequency_hz: float, min_flight_s: float = MIN_FLIGHT_S) -> list:
     """One dict per Gamma (sorted) from {gamma: [run dict, ...]} (one run per seed).
 

@@ -1,77 +1,215 @@
-"""The paper's claims as tests on measured numbers, each with the paper's words and a criterion.
+"""The paper's claims decided by the criteria of ``criteria.toml`` (read that file first).
 
-Each claim function takes the measures ({run name: combined measure dict, see
-:mod:`.seeds`}) or the single-rod summary rows, and returns one entry of ``claims.json``:
+Each claim of the criteria file names conditions on statistics; this module computes each
+statistic on the whole window and on its two halves, with errors, and decides the claim by the
+file's rules (:func:`decide`). One entry of ``claims.json`` per claim:
 
-``claim``        the claim in short;
-``quote``        the sentence(s) of the paper it tests, verbatim from the reference's LaTeX;
-``criterion``    what "holds" means here (following the quote and no more);
-``measured``, ``uncertainty`` (one standard error), ``holds`` (bool, or None when a measure or
-                 the error its criterion needs is missing, or a run is not stationary);
-``runs``         what it was measured on;
-``extra``        True for a check the paper does not make (not counted in the verdict);
-``stationary``   False if a run's window halves differ beyond error in a quantity the claim
-                 rests on (the claim is then undecided), None if that could not be decided;
-``criterion_v1``, ``holds_v1``, ``measured_v1``, ``change``
-                 for a criterion changed on reading the paper: the earlier criterion, its
-                 verdict and measured value on the same runs, and the reason for the change.
-
-"Beyond error" means by more than two standard errors.
+``id``, ``claim``, ``quote``, ``criterion``, ``source`` (experiment, simulation, or chain: the
+                 calibrated chain beside a claim the paper makes at its own drive)
+``conditions``   each condition: ``statistic``, ``sense``, ``threshold``, ``value``, ``error``,
+                 ``halves`` ([{"value", "error"}] x 2), ``verdict`` (pass, fail, within_error,
+                 missing) and ``stability`` (stable, drift, cross, missing)
+``measured``, ``uncertainty``, ``statistic_halves``
+                 the deciding condition's statistic (the closest to its threshold in units of its
+                 error among the decisive ones)
+``holds``        True, False, or None (undecided, ``undecided`` says why: within_error, drift,
+                 cross, missing) and ``drift`` (the change between the halves of the deciding
+                 statistic and its share of the distance to the threshold)
+``reference``, ``reference_error``  the null of the comparison, where there is one
+``runs``, ``stationary`` ({run: {wall_fraction, Q}} halves agreeing, a diagnostic)
+``criterion_v1``, ``measured_v1``, ``holds_v1``, ``change``
+                 where the claim was decided by another criterion before: that criterion, its
+                 value and verdict on the same runs, and why it changed.
 """
 from __future__ import annotations
 
 import math
+import os
+import tomllib
+from dataclasses import dataclass
 
 import numpy as np
 
-#: Aggregated: the area fraction in the outer band (one rod length) is at least this many
-#: times that of the centre (r < R/2).
-AGGREGATED = 2.0
-#: "Much less" of the first criterion: the aggregation number falls at least by this factor.
-MUCH_LESS = 0.5
-#: Giant fluctuations have slope 1; "far from giant" of the first criterion was below this.
-FAR_FROM_GIANT_V1 = 0.9
-#: "A few rod lengths".
-FEW_ROD_LENGTHS = 4.0
-#: Impact phases count as random when their spread is at least this fraction of the spread of
-#: random-phase impacts (and, in the first criterion, of a uniform distribution).
-RANDOM_PHASE_FRACTION = 0.8
+from reduced2d.shape import PAPER_T0_S
+
+CRITERIA_PATH = os.path.join(os.path.dirname(__file__), "criteria.toml")
 
 
-def _scalar(results, run, key):
-    entry = results[run][key]
-    value, error = entry["value"], entry["error"]
-    return (np.nan if value is None else value), (np.nan if error is None else error)
+def load_criteria(path=CRITERIA_PATH) -> dict:
+    """The criteria file: {"rules": {...}, "claim": [...]}."""
+    with open(path, "rb") as fh:
+        return tomllib.load(fh)
+
+
+CRITERIA = load_criteria()
+RULES = CRITERIA["rules"]
+SPECS = {spec["id"]: spec for spec in CRITERIA["claim"]}
+
+
+def criteria_provenance(path=CRITERIA_PATH) -> dict:
+    """{"sha256": of the criteria file, "commit": the last commit that changed it (None outside a
+    git work tree)}."""
+    import hashlib
+    import subprocess
+    with open(path, "rb") as fh:
+        digest = hashlib.sha256(fh.read()).hexdigest()
+    try:
+        commit = subprocess.run(["git", "log", "-1", "--format=%h", "--", os.path.basename(path)],
+                                cwd=os.path.dirname(path), capture_output=True, text=True, timeout=10).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        commit = ""
+    return {"sha256": digest, "commit": commit or None}
 
 
 def _finite(x):
     return x is not None and not isinstance(x, bool) and math.isfinite(x)
 
 
-def _claim(claim, quote, criterion, measured, uncertainty, holds, runs, needs_error=True, **extra):
-    """One claims.json entry; ``holds`` is None when the measure, or the error its criterion
-    needs, is missing or not finite."""
-    known = _finite(measured) and (_finite(uncertainty) or not needs_error)
-    entry = {"claim": claim, "quote": quote, "criterion": criterion,
-             "measured": measured if _finite(measured) else None,
-             "uncertainty": uncertainty if _finite(uncertainty) else None,
-             "holds": bool(holds) if known else None, "runs": runs, "extra": False, "stationary": None}
-    entry.update(extra)
-    return entry
+@dataclass(frozen=True)
+class Stat:
+    """A statistic on the whole window (``value`` +- ``error``) and on its two halves
+    (``halves``: ((value, error), (value, error)) or None); None for what is missing."""
+
+    value: float | None
+    error: float | None = None
+    halves: tuple | None = None
+
+    @staticmethod
+    def of(entry, halves=None):
+        """From a {"value", "error"} entry and a list of two such entries."""
+        def pair(e):
+            return (e["value"] if _finite(e["value"]) else None, e["error"] if _finite(e["error"]) else None)
+        value, error = pair(entry)
+        return Stat(value, error, tuple(pair(h) for h in halves) if halves else None)
+
+    def _map(self, other, f, ferr):
+        def one(a, sa, b, sb):
+            if a is None or b is None:
+                return None, None
+            v = f(a, b)
+            err = ferr(a, sa, b, sb) if sa is not None and sb is not None else None
+            return (v if math.isfinite(v) else None), (err if err is not None and math.isfinite(err) else None)
+        v, e = one(self.value, self.error, other.value, other.error)
+        halves = (tuple(one(*h, *o) for h, o in zip(self.halves, other.halves))
+                  if self.halves and other.halves else None)
+        return Stat(v, e, halves)
+
+    def __sub__(self, other):
+        return self._map(other, lambda a, b: a - b, lambda a, sa, b, sb: math.hypot(sa, sb))
+
+    def ratio(self, reference):
+        """self / reference (a Stat without halves: the reference is the same for both)."""
+        ref = Stat(reference.value, reference.error, ((reference.value, reference.error),) * 2)
+        return self._map(ref, lambda a, b: a / b if b else float("nan"),
+                         lambda a, sa, b, sb: math.hypot(sa / b, a * sb / b ** 2) if b else float("nan"))
+
+    def scale(self, factor):
+        def one(v, e):
+            return (None if v is None else v * factor), (None if e is None else e * abs(factor))
+        return Stat(*one(self.value, self.error), tuple(one(*h) for h in self.halves) if self.halves else None)
 
 
-def _changed(entry, criterion_v1, measured_v1, holds_v1, change):
-    """``entry`` with the earlier criterion, its measured value and verdict, and the reason."""
-    entry.update(criterion_v1=criterion_v1, measured_v1=measured_v1 if _finite(measured_v1) else None,
-                 holds_v1=bool(holds_v1) if _finite(measured_v1) else None, change=change)
-    return entry
+def stat(results, run, key):
+    """The statistic ``key`` of a combined run measure, with its halves."""
+    m = results[run]
+    return Stat.of(m[key], m.get("halves", {}).get(key))
 
 
-def _ratio(a, sa, b, sb):
-    """a / b and its standard error (independent errors)."""
-    if b == 0:
-        return float("nan"), float("nan")
-    return a / b, math.hypot(sa / b, a * sb / b ** 2)
+# ---------------------------------------------------------------- the rules
+
+
+def judge(value, error, sense, threshold, k=None):
+    """pass, fail, within_error or missing for one statistic (error None: on its value)."""
+    k = RULES["beyond_error"] if k is None else k
+    if value is None:
+        return "missing"
+    margin = value - threshold if sense == "above" else threshold - value
+    if error is None:
+        return "pass" if margin > 0 else "fail"
+    if margin > k * error:
+        return "pass"
+    return "fail" if margin < -k * error else "within_error"
+
+
+def stability(s: Stat, threshold):
+    """stable, cross (a half on the other side of the threshold from the whole window), drift
+    (the halves differ by at least drift_fraction of the whole's distance to the threshold), or
+    missing (no halves)."""
+    if s.value is None or not s.halves or any(h[0] is None for h in s.halves):
+        return "missing"
+    side = np.sign(s.value - threshold)
+    if any(np.sign(h[0] - threshold) != side for h in s.halves):
+        return "cross"
+    change = abs(s.halves[1][0] - s.halves[0][0])
+    return "stable" if change < RULES["drift_fraction"] * abs(s.value - threshold) else "drift"
+
+
+def _pull(c):
+    """Distance of a condition's statistic to its threshold in units of its error."""
+    if c["value"] is None:
+        return math.inf
+    return abs(c["value"] - c["threshold"]) / (c["error"] if c["error"] else 1.0)
+
+
+def decide(conditions):
+    """(holds, undecided reason or None, the deciding condition) from evaluated conditions
+    (each with ``verdict`` and ``stability``), by the rules of the criteria file."""
+    failing = [c for c in conditions if c["verdict"] == "fail"]
+    if failing:
+        steady = [c for c in failing if c["stability"] == "stable"]
+        if steady:
+            return False, None, max(steady, key=_pull)
+        worst = max(failing, key=_pull)
+        return None, worst["stability"], worst
+    if any(c["verdict"] == "missing" for c in conditions):
+        return None, "missing", next(c for c in conditions if c["verdict"] == "missing")
+    if any(c["verdict"] == "within_error" for c in conditions):
+        return None, "within_error", min((c for c in conditions if c["verdict"] == "within_error"), key=_pull)
+    unstable = [c for c in conditions if c["stability"] != "stable"]
+    if unstable:
+        return None, unstable[0]["stability"], unstable[0]
+    return True, None, min(conditions, key=_pull)
+
+
+def condition(label, s: Stat, sense, threshold):
+    """One evaluated condition of a claim."""
+    return {"statistic": label, "sense": sense, "threshold": threshold, "value": s.value, "error": s.error,
+            "halves": [{"value": v, "error": e} for v, e in s.halves] if s.halves else None,
+            "verdict": judge(s.value, s.error, sense, threshold), "stability": stability(s, threshold)}
+
+
+def entry(claim_id, stats, runs, reference=None, **extra):
+    """The claims.json entry of ``claim_id``: ``stats`` holds, for each condition of the
+    criteria file in order, one Stat or a list of (label suffix, Stat) (one condition applied to
+    several statistics, e.g. at every Gamma)."""
+    spec = SPECS[claim_id]
+    conditions = []
+    for cond, s in zip(spec["conditions"], stats):
+        for suffix, one in (s if isinstance(s, list) else [("", s)]):
+            label = cond["statistic"] + (f" [{suffix}]" if suffix else "")
+            conditions.append(condition(label, one, cond["sense"], cond["threshold"]))
+    holds, why, deciding = decide(conditions)
+    drift = None
+    if deciding["halves"] and all(h["value"] is not None for h in deciding["halves"]):
+        change = deciding["halves"][1]["value"] - deciding["halves"][0]["value"]
+        distance = abs(deciding["value"] - deciding["threshold"]) if deciding["value"] is not None else None
+        drift = {"change": change, "share_of_distance": change / distance if distance else None}
+    out = {"id": claim_id, "claim": spec["claim"], "quote": spec["quote"], "criterion": spec["criterion"],
+           "source": spec["source"], "conditions": conditions, "measured": deciding["value"],
+           "uncertainty": deciding["error"], "statistic": deciding["statistic"],
+           "statistic_halves": deciding["halves"], "holds": holds, "undecided": why, "drift": drift,
+           "runs": list(runs)}
+    if reference is not None:
+        out["reference"], out["reference_error"] = reference
+    out.update(extra)
+    return out
+
+
+def changed(out, criterion_v1, measured_v1, holds_v1, change):
+    """``out`` with the earlier criterion, its value and verdict on the same runs, and why."""
+    out.update(criterion_v1=criterion_v1, measured_v1=measured_v1 if _finite(measured_v1) else None,
+               holds_v1=holds_v1 if _finite(measured_v1) else None, change=change)
+    return out
 
 
 def trend(x, y, sy):
@@ -86,69 +224,184 @@ def trend(x, y, sy):
     return float(slope), float(math.sqrt(scale / sxx))
 
 
-def wall_aggregation_at_gamma2(results):
-    a, sa = _scalar(results, "gamma2_n500", "wall_aggregation")
-    return _claim("Rods aggregate at the wall at Gamma = 2 (N = 500, R_S)",
-                  "For $F =0.25, V=0.16$ which correspond to $\\Gamma=2$, we find that rods tend to aggregate "
-                  "at the boundary in agreement with experiment.",
-                  f"wall/centre area-fraction ratio above {AGGREGATED:g} beyond error",
-                  a, sa, a - 2 * sa > AGGREGATED, ["gamma2_n500"])
+def trend_stat(x, stats):
+    """The weighted slope of Stats against x, on the whole window and on each half."""
+    def slope(points):
+        if len(points) < 3 or any(v is None or e is None for v, e in points):
+            return None, None
+        return trend(x, [v for v, _ in points], [e for _, e in points])
+    whole = slope([(s.value, s.error) for s in stats])
+    halves = (tuple(slope([s.halves[h] for s in stats]) for h in (0, 1))
+              if all(s.halves for s in stats) else None)
+    return Stat(*whole, halves)
 
 
-def less_aggregation_at_gamma4(results):
-    a, sa = _scalar(results, "gamma4_n500", "wall_aggregation")
-    b, sb = _scalar(results, "gamma2_n500", "wall_aggregation")
-    r, sr = _ratio(a, sa, b, sb)
-    entry = _claim("Aggregation at the wall is less pronounced at Gamma = 4 than at Gamma = 2, the density "
-                   "about uniform",
-                   "As $\\Gamma$ is increased, so do fluctuations, and the aggregation at the boundaries becomes "
-                   "less and less pronounced. [...] the time-averaged number density of the polar rods appear "
-                   "more or less uniform across the cavity for $\\Gamma > 3$",
-                   f"wall/centre ratio at Gamma = 4 below that at Gamma = 2 and below {AGGREGATED:g} (not "
-                   "aggregated), both beyond error (measured: the ratio at Gamma = 4)",
-                   a, sa, (a + 2 * sa < AGGREGATED) and (a - b + 2 * math.hypot(sa, sb) < 0),
-                   ["gamma4_n500", "gamma2_n500"])
-    return _changed(entry, f"ratio of the aggregation numbers (Gamma 4 over Gamma 2) below {MUCH_LESS:g} beyond "
-                           "error", r, r + 2 * sr < MUCH_LESS,
-                    "the paper says 'less and less pronounced' and 'more or less uniform for Gamma > 3', not "
-                    "'less by a factor of two'")
+# ---------------------------------------------------------------- single rod
 
 
-def no_aggregation_of_short_rods(results):
-    a, sa = _scalar(results, "gamma2_n500_aspect1.1", "wall_aggregation")
-    return _claim("Rods of aspect ratio 1.1 do not aggregate at the wall (Gamma = 2, N = 500)",
-                  "Indeed, aggregation doesn't occur at the boundary for small $A_r=1.1$",
-                  f"wall/centre area-fraction ratio below {AGGREGATED:g} beyond error",
-                  a, sa, a + 2 * sa < AGGREGATED, ["gamma2_n500_aspect1.1"])
+def _rod_stat(rows, half_rows, gamma, key, sem_key=None):
+    def one(rs):
+        r = next(r for r in rs if abs(r["gamma"] - gamma) < 1e-9)
+        v = r[key]
+        e = r[sem_key] if sem_key else None
+        return (v if _finite(v) else None), (e if _finite(e) else None)
+    return Stat(*one(rows), tuple(one(h) for h in half_rows) if half_rows else None)
 
 
-def shorter_rods_cluster_less(results, plan_runs):
-    """At equal area fraction, fewer rods of A_r = 1.1 than of A_r = 2 reach the wall."""
-    short = next(r["name"] for r in plan_runs if "equal_area" in r["roles"])
-    a, sa = _scalar(results, short, "wall_fraction")
-    b, sb = _scalar(results, "gamma2_n500", "wall_fraction")
-    return _claim("Clustering at the wall decreases as A_r is reduced, at equal area fraction (Gamma = 2)",
-                  "Simulations show decrease of clustering as $A_r$ is reduced ($\\Gamma=2$).",
-                  "fraction of rods within 1 d of the wall smaller for A_r = 1.1 than for A_r = 2 at the same "
-                  "area fraction, beyond error (measured: the difference, A_r 1.1 minus A_r 2)",
-                  a - b, math.hypot(sa, sb), a - b + 2 * math.hypot(sa, sb) < 0, [short, "gamma2_n500"])
+def _steps(rows, half_rows, key, sem_key, gammas):
+    out = []
+    for a, b in zip(gammas[:-1], gammas[1:]):
+        out.append((f"Gamma {a:g} to {b:g}",
+                    _rod_stat(rows, half_rows, b, key, sem_key) - _rod_stat(rows, half_rows, a, key, sem_key)))
+    return out
 
 
-def fluctuations_above_sqrt_n(results, run, label, extra=False):
-    s, ss = _scalar(results, run, "fluctuation_slope")
-    quote = ("We consistently observe that $\\Delta n$ grows {\\em faster} than $\\sqrt{n}$, which is a signature "
-             "of a clustering regime." if extra else
-             "The deviations from $\\sqrt{n}$ are also clearly present in this larger system. [...] This polarity "
-             "appears to destroy the emergence of giant density fluctuations")
-    entry = _claim(f"Delta n grows faster than sqrt(n), far from giant ({label})" +
-                   (" [extra: the paper's R_S points are experimental]" if extra else ""), quote,
-                   "log-log slope above 1/2 and below 1 (giant fluctuations), both beyond error",
-                   s, ss, (s - 2 * ss > 0.5) and (s + 2 * ss < 1.0), [run], extra=extra)
-    return _changed(entry, f"log-log slope above 1/2 and below {FAR_FROM_GIANT_V1:g}, both beyond error", s,
-                    (s - 2 * ss > 0.5) and (s + 2 * ss < FAR_FROM_GIANT_V1),
-                    "giant fluctuations have slope 1; 'far from giant' is a slope below 1, not below 0.9" +
-                    ("; the paper's R_S points are experimental, so this simulation slope is an extra"
-                     if extra else ""))
+def single_rod_claims(rows, half_rows):
+    """The four single-rod claims from the sweep's summary rows and those of each half of
+    every 3D run's duration."""
+    above = sorted(r["gamma"] for r in rows if r["gamma"] > 1.5 + 1e-9)
+    from_15 = sorted(r["gamma"] for r in rows if r["gamma"] >= 1.5 - 1e-9)
+    drift = entry("drift_light_end", [[(f"Gamma {g:g}", _rod_stat(rows, half_rows, g, "v_parallel_mm_s",
+                                                                   "v_parallel_sem_mm_s")) for g in above]],
+                  ["single_rod/sweep.h5"])
+    by_gamma = [{"gamma": r["gamma"], "drift_mm_s": r["v_parallel_mm_s"],
+                 "v_over_a_omega": r.get("v_parallel_over_a_omega"),
+                 "standing_or_tumbling": r.get("upright_fraction")} for r in rows]
+    speed = entry("speed_grows_with_gamma",
+                  [_steps(rows, half_rows, "v_parallel_mm_s", "v_parallel_sem_mm_s", from_15),
+                   _steps(rows, half_rows, "v_rms_mm_s", "v_rms_sem_mm_s", from_15)],
+                  ["single_rod/sweep.h5"], by_gamma=by_gamma)
+    sel = [r for r in rows if r["gamma"] >= 2.0 - 1e-9]
+    slope, se = trend([r["gamma"] for r in sel], [r["v_parallel_mm_s"] for r in sel],
+                      [r["v_parallel_sem_mm_s"] for r in sel]) if len(sel) > 1 else (float("nan"), float("nan"))
+    srms, serms = trend([r["gamma"] for r in sel], [r["v_rms_mm_s"] for r in sel],
+                        [r["v_rms_sem_mm_s"] for r in sel]) if len(sel) > 1 else (float("nan"), float("nan"))
+    changed(speed, "weighted slopes of the drift and of the rms speed against Gamma over Gamma > 1.5 "
+                   "positive beyond error", slope, bool(slope - 2 * se > 0 and srms - 2 * serms > 0),
+            "a fitted slope over all Gammas passes a drift that rises to Gamma = 3.25 and then falls; the "
+            "paper's 'increase with Gamma' is checked at every step of the sweep")
+
+    def pulls(rs):
+        values = [abs(r["v_perpendicular_mm_s"]) / max(r["v_perpendicular_sem_mm_s"], 1e-12) for r in rs
+                  if r["gamma"] >= 2.0 - 1e-9]
+        return (float(max(values)), None) if values else (None, None)
+    sideways = entry("sideways_centred", [Stat(*pulls(rows), tuple(pulls(h) for h in half_rows))],
+                     ["single_rod/sweep.h5"])
+
+    def impacts(rs):
+        s = [r for r in rs if r["gamma"] >= 2.0 - 1e-9]
+        if not s:
+            return (None, None), (None, None)
+        cycles = float(np.median([1.0 / r["impacts_per_cycle_camera"] if r["impacts_per_cycle_camera"] > 0
+                                  else float("inf") for r in s]))
+        ratio = float(np.median([r["impact_phase_spread_camera"] / r["random_phase_spread_camera"] for r in s]))
+        return (cycles if math.isfinite(cycles) else None, None), (ratio, None)
+    whole, parts = impacts(rows), [impacts(h) for h in half_rows]
+    reference = [r["random_phase_spread_camera"] for r in sel]
+    hits = entry("impacts_few_cycles_random_phase",
+                 [Stat(*whole[0], tuple(p[0] for p in parts)), Stat(*whole[1], tuple(p[1] for p in parts))],
+                 ["single_rod/sweep.h5"],
+                 reference=(float(np.median(reference)),
+                            float(np.std(reference, ddof=1) / math.sqrt(len(reference))) if len(reference) > 1
+                            else None),
+                 phase_spread=float(np.median([r["impact_phase_spread_camera"] for r in sel])))
+    return [drift, speed, sideways, hits]
+
+
+# ---------------------------------------------------------------- collective
+
+
+def stationarity(results, runs):
+    """{run: {"wall_fraction", "Q"}: whether the window's halves agree} (a diagnostic)."""
+    return {run: results[run].get("stationary", {}) for run in runs if run in results}
+
+
+def _collective(claim_id, results, stats, runs, reference=None, **extra):
+    return entry(claim_id, stats, runs, reference, stationary=stationarity(results, runs), **extra)
+
+
+def enrichment(results, references, run):
+    """Wall fraction of ``run`` over its uniform reference."""
+    ref = references[run]["wall_fraction"]
+    return stat(results, run, "wall_fraction").ratio(Stat(ref["value"], ref["error"])), (ref["value"], ref["error"])
+
+
+def wall_claims(results, references):
+    out = []
+    for claim_id, run in (("aggregate_gamma2", "gamma2_n500"), ("aggregate_paper_drive", "paper_drive_V0.16_n500")):
+        e, ref = enrichment(results, references, run)
+        c = _collective(claim_id, results, [e], [run], ref)
+        if claim_id == "aggregate_gamma2":
+            ratio = stat(results, run, "wall_aggregation")
+            changed(c, "wall/centre area-fraction ratio above 2 beyond error", ratio.value,
+                    judge(ratio.value, ratio.error, "above", 2.0) == "pass",
+                    "the ratio diverges as the centre empties (its Poisson error grew faster than its value); "
+                    "the bounded wall fraction against its uniform reference decides")
+        out.append(c)
+    gather = stat(results, "gamma2_n500", "gather_time").scale(PAPER_T0_S)
+    out.append(_collective("gather_time", results, [gather, gather], ["gamma2_n500"]))
+    rate = stat(results, "gamma2_n500", "escape_rate").scale(1.0 / PAPER_T0_S)
+    out.append(_collective("escape_from_wall", results, [rate, stat(results, "gamma2_n500", "centre_population")],
+                           ["gamma2_n500"]))
+    f2, f3, f4 = (stat(results, f"gamma{g}_n500", "wall_fraction") for g in (2, 3, 4))
+    less = _collective("less_aggregation_with_gamma", results, [f2 - f3, f3 - f4],
+                       ["gamma2_n500", "gamma3_n500", "gamma4_n500"],
+                       wall_centre_ratio={g: results[f"gamma{g}_n500"]["wall_aggregation"] for g in (2, 3, 4)})
+    a, b = stat(results, "gamma4_n500", "wall_aggregation"), stat(results, "gamma2_n500", "wall_aggregation")
+    old = (a.value is not None and b.value is not None and a.error is not None and b.error is not None
+           and a.value + 2 * a.error < 2.0 and a.value - b.value + 2 * math.hypot(a.error, b.error) < 0)
+    changed(less, "wall/centre ratio at Gamma = 4 below that at Gamma = 2 and below 2, both beyond error", a.value,
+            bool(old), "the ratio diverges at Gamma = 2 as the centre empties; the paper's 'less and less' "
+                       "is read on the bounded wall fraction at Gamma = 2, 3, 4")
+    out.append(less)
+    e4, ref4 = enrichment(results, references, "gamma4_n500")
+    out.append(_collective("uniform_above_gamma3", results, [e4, stat(results, "gamma4_n500", "flatness")],
+                           ["gamma4_n500"], ref4))
+    e900, ref900 = enrichment(results, references, "gamma2_n900")
+    out.append(_collective("fig2c_n900", results,
+                           [e900, stat(results, "gamma2_n900", "wall_fraction") -
+                            stat(results, "gamma4_n900", "wall_fraction")], ["gamma2_n900", "gamma4_n900"], ref900,
+                           rho={run: results[run]["curves"]["rho"] for run in ("gamma2_n900", "gamma4_n900")
+                                if "curves" in results[run]}))
+    return out
+
+
+def shape_claims(results, references, runs_by_role):
+    """Fig. 2d at the paper's drive (elastic wall) and in the calibrated chain."""
+    paper_short = next(n for n in runs_by_role["noise"] if n in runs_by_role["equal_area"])
+    chain_short = next(n for n in runs_by_role["wall"] if n in runs_by_role["equal_area"])
+    out = []
+    for claim_id, run in (("short_rods_no_aggregation_paper_drive", paper_short),
+                          ("short_rods_no_aggregation_calibrated", chain_short)):
+        e, ref = enrichment(results, references, run)
+        c = _collective(claim_id, results, [e], [run], ref)
+        if claim_id.endswith("calibrated"):
+            ratio = stat(results, run, "wall_aggregation")
+            changed(c, "wall/centre area-fraction ratio below 2 beyond error (then on N = 500 rods of A_r = 1.1)",
+                    ratio.value, judge(ratio.value, ratio.error, "below", 2.0) == "pass",
+                    "the sentence is about the paper's simulations at its own drive and elastic wall (decided "
+                    "in the row at the paper's drive); the calibrated A_r = 1.1 rod tumbles, and the wall/centre "
+                    "ratio is replaced by the wall fraction against its uniform reference")
+        out.append(c)
+    for claim_id, long_run, short in (("clustering_falls_with_aspect_paper_drive", "paper_drive_V0.16_n500",
+                                       paper_short),
+                                      ("clustering_falls_with_aspect_calibrated", "gamma2_n500", chain_short)):
+        out.append(_collective(claim_id, results, [stat(results, long_run, "wall_fraction") -
+                                                   stat(results, short, "wall_fraction")], [long_run, short]))
+    return out
+
+
+def fluctuation_claims(results, references):
+    out = []
+    for claim_id in ("fluctuations_small", "fluctuations_large"):
+        spec = SPECS[claim_id]
+        run, check = spec["runs"][0], spec["check_runs"][0]
+        slope = stat(results, run, "fluctuation_slope")
+        ref = references[run]["fluctuation_slope"]
+        independent = results.get(check, {}).get("fluctuation_slope")
+        out.append(_collective(claim_id, results, [slope, slope], [run], (ref["value"], ref["error"]),
+                               independent_rods=independent))
+    return out
 
 
 def area_fraction(model):
@@ -160,180 +413,77 @@ def area_fraction(model):
 SERIES = {"area_fraction": area_fraction, "aspect_ratio": lambda model: model["aspect_ratio"]}
 
 
-def order_grows_with(results, names, variable, label):
-    """Q against ``variable`` ("area_fraction" or "aspect_ratio") over the runs ``names``."""
-    known = [n for n in names if _finite(results[n]["Q"]["value"]) and _finite(results[n]["Q"]["error"])]
-    x = [SERIES[variable](results[n]["model"]) for n in known]
-    y = [results[n]["Q"]["value"] for n in known]
-    sy = [results[n]["Q"]["error"] for n in known]
-    slope, se = trend(x, y, sy) if len(known) >= 3 and len(known) == len(names) else (float("nan"), None)
-    return _claim(f"Local orientational order Q grows with {label}",
-                  "shows significant local orientational order present in our system at high enough $\\rho$ "
-                  "and $A_r$",
-                  f"weighted slope dQ/d({variable}) positive beyond error (every point with its error)",
-                  slope, se, se is not None and slope - 2 * se > 0, list(names))
+def order_claims(results, runs_by_role):
+    out = []
+    for claim_id, variable in (("order_grows_with_density", "area_fraction"),
+                               ("order_grows_with_aspect", "aspect_ratio")):
+        names = runs_by_role[SPECS[claim_id]["series"]]
+        x = [SERIES[variable](results[n]["model"]) for n in names]
+        q = trend_stat(x, [stat(results, n, "Q") for n in names])
+        bulk = trend_stat(x, [stat(results, n, "Q_bulk") for n in names])
+        out.append(_collective(claim_id, results, [q], names,
+                               bulk_slope={"value": bulk.value, "error": bulk.error},
+                               series=[{"run": n, "x": xi, "Q": results[n]["Q"], "Q_bulk": results[n]["Q_bulk"]}
+                                       for n, xi in zip(names, x)]))
+    return out
 
 
-def correlation_decays_within_few_lengths(results, runs, label):
-    """The short-lag C(r) of every run in ``runs`` decays within a few rod lengths."""
-    lengths = [_scalar(results, run, "contact_decay_length_short") for run in runs]
-    rod = results[runs[0]]["model"]["aspect_ratio"]
-    worst, se = max(lengths, key=lambda x: x[0] + 2 * x[1])
-    entry = _claim(f"C(r) decays within a few rod lengths ({label})",
-                   "The correlations decay over a distance of a few rod lengths which confirms the lack of the "
-                   "long-range order in the system.",
-                   f"1/e decay length beyond contact of C(r) from rod velocities over 0.25 s below "
-                   f"{FEW_ROD_LENGTHS:g} rod lengths beyond error in every run (measured: the largest, in rod "
-                   f"lengths; over 5 s: see the runs)", worst / rod, se / rod,
-                   all(a + 2 * b < FEW_ROD_LENGTHS * rod for a, b in lengths), list(runs))
-    v1 = [_scalar(results, run, "contact_decay_length") for run in runs]
-    worst1, se1 = max(v1, key=lambda x: x[0] + 2 * x[1])
-    return _changed(entry, "the same on velocities over 5 s (the box-field average of Fig. 4a-c)", worst1 / rod,
-                    all(a + 2 * b < FEW_ROD_LENGTHS * rod for a, b in v1),
-                    "the paper states tau = 5 s for the box velocity fields of Fig. 4a-c, not for C(r), which "
-                    "it defines on the velocities of single rods: the criterion uses rod velocities over a "
-                    "short lag (0.25 s); the 5 s one is kept beside it")
+def velocity_claims(results):
+    out = []
+    small, large = "gamma3_n900", "gamma3_n5500_large"
+    fig4_small, fig4_large = SPECS["correlation_short_paper_drive"]["runs"]
+    null = stat(results, small, "swirl_null")
+    out.append(_collective("swirls_exist", results, [stat(results, small, "swirl_excess")], [small],
+                           (null.value, null.error)))
+
+    def length(run):
+        return stat(results, run, "contact_decay_length_short").scale(1.0 / results[run]["model"]["aspect_ratio"])
+    out.append(_collective("correlation_short_small", results, [length(small)], [small]))
+    out.append(_collective("correlation_short_paper_drive", results, [length(fig4_small), length(fig4_large)],
+                           [fig4_small, fig4_large]))
+    peak = stat(results, small, "velocity_orientation_peak")
+    half_bin = results[small]["velocity_orientation_peak"]["error"]
+
+    def off_peak(s):
+        def one(v, _):
+            return (None if v is None or half_bin is None else abs(v) - half_bin), None
+        return Stat(*one(s.value, s.error), tuple(one(*h) for h in s.halves) if s.halves else None)
+    cos_null = stat(results, small, "velocity_orientation_null")
+    out.append(_collective("velocity_along_axis", results,
+                           [off_peak(peak), stat(results, small, "velocity_orientation_excess")], [small],
+                           (cos_null.value, cos_null.error), peak_rad=peak.value))
+    for claim_id, a, b in (("swirls_larger_paper_drive", fig4_small, fig4_large),
+                           ("swirls_larger_gamma3", small, large)):
+        excess = stat(results, b, "swirl_excess") - stat(results, a, "swirl_excess")
+        nulls = stat(results, b, "swirl_null") - stat(results, a, "swirl_null")
+        c = _collective(claim_id, results, [excess], [b, a], (nulls.value, nulls.error),
+                        correlation_length_5s={run: results[run]["contact_decay_length"] for run in (a, b)})
+        raw = stat(results, b, "swirl_coherence") - stat(results, a, "swirl_coherence")
+        changed(c, "box coherence in R_L minus that in R_S above 0 beyond error", raw.value,
+                judge(raw.value, raw.error, "above", 0.0) == "pass",
+                "box coherence over boxes of two or three independent rods is already 0.65-0.8; the excess "
+                "over the shuffled null of the same boxes measures the coherence of the motion")
+        out.append(c)
+    return out
 
 
-def angle_peaks_at_zero(results):
-    run = "gamma3_n900"
-    peak, half_bin = _scalar(results, run, "velocity_orientation_peak")
-    return _claim("The distribution of the angle between box velocity and box orientation peaks at 0",
-                  "there is a significant maximum of this distribution at angle 0",
-                  "the most populated angle bin is the one centred on 0 (uncertainty: half a bin)", peak, half_bin,
-                  abs(peak) <= half_bin, [run])
-
-
-def swirls_larger_in_larger_system(results, small, large, label):
-    a, sa = _scalar(results, large, "swirl_coherence")
-    b, sb = _scalar(results, small, "swirl_coherence")
-    entry = _claim(f"Swirls are more pronounced in the larger system ({label})",
-                   "The coherent structures become more pronounced when the system size is increased",
-                   "box coherence |<v>_box| / <|v|>_box of the 5 s velocity field in 2d boxes within r < 0.7 R "
-                   "larger in R_L than in R_S beyond error (measured: R_L minus R_S)",
-                   a - b, math.hypot(sa, sb), a - b - 2 * math.hypot(sa, sb) > 0, [large, small])
-    c, sc = _scalar(results, large, "contact_decay_length")
-    d, sd = _scalar(results, small, "contact_decay_length")
-    return _changed(entry, "velocity correlation length (1/e beyond contact) in R_L exceeds that in R_S beyond error",
-                    c - d, c - d - 2 * math.hypot(sc, sd) > 0,
-                    "the sentence is about the coherent structures of the box-averaged velocity field (Fig. "
-                    "4b,c), not a correlation length, which the paper says decays within a few rod lengths")
-
-
-def single_rod_drift(rows):
-    sel = [r for r in rows if r["gamma"] > 1.5 + 1e-9]
-    gammas = [r["gamma"] for r in sel]
-    v = np.array([r["v_parallel_mm_s"] for r in sel])
-    s = np.array([r["v_parallel_sem_mm_s"] for r in sel])
-    rms = np.array([r["v_rms_mm_s"] for r in sel])
-    srms = np.array([r["v_rms_sem_mm_s"] for r in sel])
-    slope, se = trend(gammas, v, s) if len(sel) > 1 else (float("nan"), float("nan"))
-    slope_rms, se_rms = trend(gammas, rms, srms) if len(sel) > 1 else (float("nan"), float("nan"))
-    holds = bool(np.all(v - 2 * s > 0) and slope - 2 * se > 0 and slope_rms - 2 * se_rms > 0)
-    entry = _claim("A single rod drifts toward its light end for Gamma > 1.5; its mean and rms speed grow with Gamma",
-                   "For $\\Gamma > 1.5$, the rod shows a robust net motion in the direction of the lighter end of "
-                   "the rod [...] The mean and the rms velocity increase with $\\Gamma$ in our system",
-                   "drift positive beyond error at every Gamma > 1.5 of the sweep, and the weighted slopes of the "
-                   "drift and of the rms speed against Gamma over those Gammas positive beyond error (measured: "
-                   "the drift's slope in mm/s per unit Gamma)", slope, se, holds, ["single_rod/sweep.h5"],
-                   rms_slope=slope_rms, rms_slope_error=se_rms)
-    three = [r for r in rows if any(abs(r["gamma"] - g) < 1e-9 for g in (2.0, 3.0, 4.0))]
-    v3 = np.array([r["v_parallel_mm_s"] for r in three])
-    s3 = np.array([r["v_parallel_sem_mm_s"] for r in three])
-    slope3, se3 = trend([r["gamma"] for r in three], v3, s3) if len(three) > 1 else (float("nan"), float("nan"))
-    return _changed(entry, "drift positive beyond error at Gamma = 2, 3, 4 and its slope against Gamma over "
-                           "those three positive beyond error", slope3,
-                    bool(np.all(v3 - 2 * s3 > 0) and slope3 - 2 * se3 > 0),
-                    "the paper's drift holds for every Gamma > 1.5 it measured, and it says the rms velocity "
-                    "grows as well; the first criterion looked at Gamma = 2, 3, 4 and the mean only")
-
-
-def single_rod_sideways(rows):
-    pulls = [abs(r["v_perpendicular_mm_s"]) / max(r["v_perpendicular_sem_mm_s"], 1e-12) for r in rows
-             if r["gamma"] >= 2.0 - 1e-9]
-    worst = float(max(pulls))
-    return _claim("Displacements perpendicular to the rod axis are centred on zero",
-                  "While the PDF in the perpendicular direction are centered at zero",
-                  "mean sideways velocity within 3 standard errors of 0 at every Gamma >= 2 "
-                  "(measured: the largest abs(v_perp) / sem)", worst, None, worst < 3.0, ["single_rod/sweep.h5"],
-                  needs_error=False)
-
-
-def single_rod_impacts(rows):
-    sel = [r for r in rows if r["gamma"] >= 2.0 - 1e-9]
-    cycles = float(np.median([1.0 / r["impacts_per_cycle_camera"] if r["impacts_per_cycle_camera"] > 0
-                              else float("inf") for r in sel]))
-    spread = float(np.median([r["impact_phase_spread_camera"] for r in sel]))
-    reference = float(np.median([r["random_phase_spread_camera"] for r in sel]))
-    entry = _claim("The rod hits the plate once every few cycles, at random phases",
-                   "By imaging from the side, we find that rods undergo short collisions with the bottom of the "
-                   "container once every few cycles at random phases of the cycle",
-                   f"impacts seen by a side camera (after flights of at least 3 ms): median over Gamma >= 2 of "
-                   f"the plate cycles between them >= 2, and of their phase spread at least "
-                   f"{RANDOM_PHASE_FRACTION:g} of the spread of random-phase impacts (measured: cycles between "
-                   f"impacts; phase spread {spread:.2f}, random-phase spread {reference:.2f})",
-                   cycles, None, cycles >= 2.0 and spread >= RANDOM_PHASE_FRACTION * reference,
-                   ["single_rod/sweep.h5"], needs_error=False, phase_spread=spread,
-                   random_phase_spread=reference)
-    cycles1 = float(np.median([r["cycles_between_impacts"] for r in sel]))
-    spread1 = float(np.median([r["impact_phase_spread"] for r in sel]))
-    return _changed(entry, "median over Gamma >= 2 of the plate cycles between impacts (after flights of 1 ms) "
-                           ">= 2 and of the impact phase spread >= 0.8 (1 = uniform)", cycles1,
-                    cycles1 >= 2.0 and spread1 >= RANDOM_PHASE_FRACTION,
-                    "the paper counts collisions 'by imaging from the side', so flights a camera resolves; and "
-                    "impacts at random moments are not uniform in phase: their rate follows the speed at which "
-                    "plate and rod approach, so the reference is random-phase impacts, not a uniform phase")
-
-
-#: The quantities whose window halves decide stationarity for each kind of claim.
-STATIONARY_ON = {"wall": ("wall_fraction",), "order": ("Q",), "fluctuations": ("wall_fraction",),
-                 "velocity": ("wall_fraction", "Q")}
-
-
-def _stationarity(entry, results, quantities):
-    """Mark ``entry`` undecided when one of its runs is not stationary in ``quantities``."""
-    verdicts = [results[run].get("stationary", {}).get(q) for run in entry["runs"] for q in quantities]
-    if any(v is False for v in verdicts):
-        entry["stationary"] = False
-        entry["holds"] = None
-    elif verdicts and all(v is True for v in verdicts):
-        entry["stationary"] = True
-    entry["stationary_on"] = list(quantities)
-    return entry
-
-
-def evaluate(results: dict, rows: list, plan: dict) -> list:
-    """Every claim in the order of the paper; ``plan`` names the runs of each series."""
+def evaluate(results: dict, rows: list, half_rows: list, plan: dict, references: dict) -> list:
+    """Every claim of the criteria file, in its order: ``results`` {run: combined measures},
+    ``rows`` the single-rod summary and ``half_rows`` that of each half of the 3D runs,
+    ``references`` {run: {"wall_fraction", "fluctuation_slope"}} of uniformly placed rods."""
     runs = plan["collective"]["runs"]
-
-    def series(role):
-        return [r["name"] for r in runs if role in r["roles"]]
-    fig4 = series("fig4")
-    fig4_small = next(n for n in fig4 if n not in series("large"))
-    fig4_large = next(n for n in fig4 if n in series("large"))
-    collective = [
-        (wall_aggregation_at_gamma2(results), "wall"),
-        (less_aggregation_at_gamma4(results), "wall"),
-        (no_aggregation_of_short_rods(results), "wall"),
-        (shorter_rods_cluster_less(results, runs), "wall"),
-        (fluctuations_above_sqrt_n(results, "gamma3_n5500_large", "Gamma = 3, N = 5500, R_L"), "fluctuations"),
-        (fluctuations_above_sqrt_n(results, "gamma3_n900", "Gamma = 3, N = 900, R_S", extra=True), "fluctuations"),
-        (order_grows_with(results, series("density"), "area_fraction", "density"), "order"),
-        (order_grows_with(results, series("aspect"), "aspect_ratio", "aspect ratio"), "order"),
-        (correlation_decays_within_few_lengths(results, ["gamma3_n900"], "Gamma = 3, N = 900, R_S"), "velocity"),
-        (correlation_decays_within_few_lengths(results, [fig4_small, fig4_large],
-                                               "paper's drive F0 = 1, area fraction 0.68, R_S and R_L"), "velocity"),
-        (angle_peaks_at_zero(results), "velocity"),
-        (swirls_larger_in_larger_system(results, fig4_small, fig4_large,
-                                        "paper's drive F0 = 1, area fraction 0.68"), "velocity"),
-        (swirls_larger_in_larger_system(results, "gamma3_n900", "gamma3_n5500_large",
-                                        "Gamma = 3, N = 900 and 5500"), "velocity"),
-    ]
-    return [single_rod_drift(rows), single_rod_sideways(rows), single_rod_impacts(rows)] + \
-        [_stationarity(entry, results, STATIONARY_ON[kind]) for entry, kind in collective]
+    by_role = {}
+    for r in runs:
+        for role in r["roles"]:
+            by_role.setdefault(role, []).append(r["name"])
+    found = {c["id"]: c for c in single_rod_claims(rows, half_rows) + wall_claims(results, references) +
+             shape_claims(results, references, by_role) + fluctuation_claims(results, references) +
+             order_claims(results, by_role) + velocity_claims(results)}
+    return [found[spec["id"]] for spec in CRITERIA["claim"]]
 
 
-def verdict(claims: list) -> tuple[int, int]:
-    """(claims that hold, claims counted): the extras are not counted."""
-    counted = [c for c in claims if not c.get("extra")]
-    return sum(1 for c in counted if c["holds"]), len(counted)
+def verdict(claims: list) -> dict:
+    """How many claims hold, fail and are undecided (every claim counts)."""
+    return {"holds": sum(1 for c in claims if c["holds"] is True),
+            "fails": sum(1 for c in claims if c["holds"] is False),
+            "undecided": sum(1 for c in claims if c["holds"] is None), "counted": len(claims)}

@@ -132,16 +132,15 @@ def angle_distributions(path, measures, labels):
 
 @styled
 def aggregation_against_noise(path, points):
-    """Wall aggregation against the relative drive noise V/F^2: points = [(label, V/F^2, ratio, error)]."""
+    """Fraction of rods at the wall against the relative drive noise V/F^2: points = [(label, V/F^2,
+    fraction, error)]."""
     fig = Figure(figsize=LINE_SIZE, layout="constrained")
     ax = fig.add_subplot()
     for label, x, y, err in points:
         ax.errorbar([x], _nan(y), yerr=_nan(err), fmt="o", capsize=2, label=label)
     ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.axhline(2.0, color="k", ls=":", lw=0.8)
     plain_log_labels(ax)
     ax.set_xlabel(r"relative drive noise $V/F^2$")
-    ax.set_ylabel("wall aggregation")
+    ax.set_ylabel("fraction of rods within 1 d of the wall")
     ax.legend(fontsize=6)
     return _save(fig, path)

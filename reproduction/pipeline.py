@@ -6,6 +6,7 @@ Layout of the output folder::
     single_rod/sweep.h5             bouncing3d sweep (Fig. 1 statistics)
     calibration.json                the drive used by the collective runs
     calibration_fixed_friction.json F and V fitted with the friction held fixed (the paper's way)
+    nulls.json                      the uniform references of the claims (reproduction.nulls)
     collective/<run>_seed<k>.h5, .json   trajectories of each seed and their measures
     collective/<run>.json           the measures combined over the seeds
     figures/*.png, report.md, claims.json
@@ -23,6 +24,7 @@ from tqdm import tqdm
 from rods_common import files
 from reduced2d import config as run_config
 from reduced2d import drive_table, runner
+from reduced2d.analysis.measure import SCHEMA
 from reduced2d.params import ParameterError
 
 from . import plan as plans
@@ -63,7 +65,7 @@ def remove_outputs(outdir):
                 if name.endswith(ends):
                     os.remove(os.path.join(folder, name))
     for name in ("plan.json", "calibration.json", "calibration_fixed_friction.json", "report.md",
-                 "claims.json"):
+                 "claims.json", "nulls.json"):
         if os.path.exists(os.path.join(outdir, name)):
             os.remove(os.path.join(outdir, name))
 
@@ -82,6 +84,29 @@ def single_rod(outdir, plan: dict, executor: Executor | None = None, progress=Tr
               range(spec["seeds"]), executor=executor, resume=os.path.exists(path), progress=progress)
     config, runs = io.read(path)
     return path, summarize(runs, config["base"]["frequency_hz"])
+
+
+def single_rod_halves(sweep_path) -> list:
+    """The single-rod summary rows of the first and of the second half of every 3D run's
+    duration (the halves on which the single-rod claims are checked)."""
+    from bouncing3d import io
+    from bouncing3d.stats import split_run, summarize
+    config, runs = io.read(sweep_path)
+    parts = {g: [split_run(r) for r in rs] for g, rs in runs.items()}
+    return [summarize({g: [p[h] for p in ps] for g, ps in parts.items()}, config["base"]["frequency_hz"])
+            for h in (0, 1)]
+
+
+def null_references(outdir, results: dict) -> dict:
+    """The uniform references of the claims (:mod:`.nulls`), kept in ``nulls.json`` and made
+    again only for a run whose model or placements changed."""
+    from . import nulls
+    path = os.path.join(outdir, "nulls.json")
+    stored = read_json(path) if os.path.exists(path) else {}
+    found = nulls.references(results, stored)
+    if found != stored:
+        write_json(path, found)
+    return found
 
 
 #: The calibration files of a reproduction folder, by name.
@@ -161,20 +186,22 @@ def _log(progress, text):
 
 
 def collective(outdir, plan: dict, executor: Executor, progress=True) -> dict:
-    """Run every seed of every collective run of the plan not yet measured, and combine the
-    seeds of each run (``collective/<run>.json``); returns {name: combined measures}."""
+    """Run every seed of every collective run of the plan not yet measured (or measured by an
+    older schema of the measure: the trajectory is then measured again), and combine the seeds
+    of each run (``collective/<run>.json``); returns {name: combined measures}."""
     from .seeds import combine
     folder = os.path.join(outdir, "collective")
     os.makedirs(folder, exist_ok=True)
-    seeds = plan["collective"]["seeds"]
     done, futures = {}, {}
     order = sorted(plan["collective"]["runs"], key=lambda r: -cost(plan, r))   # longest first
     for run in order:
-        for seed in seeds:
+        for seed in plans.run_seeds(plan, run):
             stem = os.path.join(folder, f"{run['name']}_seed{seed}")
             if os.path.exists(stem + ".json"):
-                done[(run["name"], seed)] = read_json(stem + ".json")
-                continue
+                stored = read_json(stem + ".json")
+                if stored.get("schema") == SCHEMA:
+                    done[(run["name"], seed)] = stored
+                    continue
             configuration = run_configuration(os.path.abspath(outdir), plan, run, seed)
             futures[executor.submit(_collective_point, configuration, os.path.abspath(stem + ".h5"),
                                     os.path.abspath(stem + ".json"), plan["collective"]["min_from_time"],
@@ -190,7 +217,7 @@ def collective(outdir, plan: dict, executor: Executor, progress=True) -> dict:
     for run in plan["collective"]["runs"]:
         path = os.path.join(folder, run["name"] + ".json")
         if run["name"] in fresh or not os.path.exists(path):
-            write_json(path, combine([done[(run["name"], s)] for s in seeds]))
+            write_json(path, combine([done[(run["name"], s)] for s in plans.run_seeds(plan, run)]))
         results[run["name"]] = read_json(path)
     return results
 
@@ -224,8 +251,9 @@ def reproduce(outdir, plan: dict, executor_3d: Executor, executor_2d: Executor, 
     _log(progress, f"calibration: {(time.perf_counter() - step) / 60:.1f} min, "
                    f"{len(calibrations['main']['gammas'])} rows ({plan['calibration']['source']})")
     results = collective(outdir, plan, executor_2d, progress)
-    found = claims.evaluate(results, rows, plan)
+    found = claims.evaluate(results, rows, single_rod_halves(sweep), plan, null_references(outdir, results))
     report.write(outdir, plan, rows, rod_figures, calibrations, results, found, time.perf_counter() - start)
-    _log(progress, f"claims: {'{} of {}'.format(*claims.verdict(found))} hold, "
-                   f"{(time.perf_counter() - start) / 60:.1f} min in all")
+    count = claims.verdict(found)
+    _log(progress, f"claims: {count['holds']} hold, {count['fails']} fail, {count['undecided']} undecided of "
+                   f"{count['counted']}, {(time.perf_counter() - start) / 60:.1f} min in all")
     return found

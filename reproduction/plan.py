@@ -25,16 +25,33 @@ PAPER_FIG4_DRIVE = (1.0, 0.16 / 0.25 ** 2)
 PAPER_FIG4_AREA_FRACTION = 0.68
 
 
+#: The paper's "elastic boundary conditions": a wall without friction.
+ELASTIC_WALL = {"wall_friction_coefficient": 0.0}
+#: Rods that pass through each other (a contact force below 1e-12 m g) at an elastic wall of
+#: the usual stiffness: the independent rods whose Delta n grows as sqrt(n).
+NO_CONTACTS = {"stiffness": 1e-12, "wall_stiffness": 1.0e4, "friction_coefficient": 0.0}
+
+
 def _run(name, roles, gamma=3.0, n_rods=None, area_fraction=None, radius=R_SMALL, aspect_ratio=2.0,
-         drive=None, calibration="main", t_end=None):
+         drive=None, calibration="main", t_end=None, seeds=None, **model_extra):
+    """One collective run; ``model_extra`` are further [model] values (the wall, the contacts),
+    ``seeds`` (None: the plan's) its own seeds."""
     model = {"radius": radius, "aspect_ratio": aspect_ratio}
     model.update({"n_rods": n_rods} if n_rods is not None else {"area_fraction": area_fraction})
     if drive is not None:
         model.update(drive_mean=drive[0], drive_variance=drive[1])
+    model.update(model_extra)
     run = {"name": name, "roles": roles.split(), "gamma": gamma, "calibration": calibration, "model": model}
     if t_end is not None:
         run["t_end"] = t_end
+    if seeds is not None:
+        run["seeds"] = list(seeds)
     return run
+
+
+def run_seeds(plan: dict, run: dict) -> list:
+    """The seeds of one collective run: its own, or the plan's."""
+    return run.get("seeds", plan["collective"]["seeds"])
 
 
 def _collective_runs(densities, aspects, noise_variances, fig4_t_end, settle_t_end=None):
@@ -44,14 +61,20 @@ def _collective_runs(densities, aspects, noise_variances, fig4_t_end, settle_t_e
     from reduced2d.shape import rod_area
     import math
     wall_area_fraction = 500 * rod_area(2.0) / (math.pi * R_SMALL ** 2)
+    equal_area = round(wall_area_fraction, 4)
     runs = [
         _run("gamma2_n500", "wall", gamma=2.0, n_rods=500, t_end=settle_t_end),
+        _run("gamma3_n500", "wall", gamma=3.0, n_rods=500),
         _run("gamma4_n500", "wall", gamma=4.0, n_rods=500),
-        _run("gamma2_n500_aspect1.1", "wall", gamma=2.0, n_rods=500, aspect_ratio=1.1),
         _run(f"gamma2_rho{wall_area_fraction:.3f}_aspect1.1", "wall equal_area", gamma=2.0,
-             area_fraction=round(wall_area_fraction, 4), aspect_ratio=1.1),
+             area_fraction=equal_area, aspect_ratio=1.1),
+        _run("gamma2_n900", "fig2c", gamma=2.0, n_rods=900),
+        _run("gamma4_n900", "fig2c", gamma=4.0, n_rods=900),
         _run("gamma3_n900", "small", gamma=3.0, n_rods=900),
         _run("gamma3_n5500_large", "large", gamma=3.0, n_rods=5500, radius=R_LARGE),
+        _run("independent_gamma3_n900", "independent", gamma=3.0, n_rods=900, seeds=[1], **NO_CONTACTS),
+        _run("independent_gamma3_n5500_large", "independent large", gamma=3.0, n_rods=5500, radius=R_LARGE,
+             seeds=[1], **NO_CONTACTS),
         _run("paper_fig4_rho0.68", "fig4", area_fraction=PAPER_FIG4_AREA_FRACTION, drive=PAPER_FIG4_DRIVE,
              t_end=fig4_t_end[0]),
         _run("paper_fig4_rho0.68_large", "fig4 large", area_fraction=PAPER_FIG4_AREA_FRACTION, radius=R_LARGE,
@@ -63,10 +86,10 @@ def _collective_runs(densities, aspects, noise_variances, fig4_t_end, settle_t_e
              for a in aspects if a != 2.0]
     runs += [_run(f"fixed_friction_gamma{g:g}_n500", "protocol", gamma=g, n_rods=500,
                   calibration="fixed_friction") for g in (2.0, 4.0)]
-    runs += [_run(f"paper_drive_V{v:g}_n500", "noise", gamma=2.0, n_rods=500, drive=(0.25, v))
+    runs += [_run(f"paper_drive_V{v:g}_n500", "noise", gamma=2.0, n_rods=500, drive=(0.25, v), **ELASTIC_WALL)
              for v in noise_variances]
-    runs.append(_run("paper_drive_V0.16_n500_aspect1.1", "noise", gamma=2.0, n_rods=500, aspect_ratio=1.1,
-                     drive=(0.25, 0.16)))
+    runs.append(_run(f"paper_drive_V0.16_rho{wall_area_fraction:.3f}_aspect1.1", "noise equal_area", gamma=2.0,
+                     area_fraction=equal_area, aspect_ratio=1.1, drive=(0.25, 0.16), **ELASTIC_WALL))
     return runs
 
 

@@ -7,6 +7,7 @@ from rods_common.files import write_text
 
 from . import figures
 from .claims import SERIES, area_fraction
+from .claims import criteria_provenance
 from .claims import verdict as claims_verdict
 from .pipeline import write_json
 
@@ -48,7 +49,7 @@ def make_figures(outdir, results, plan):
         "rho_gamma": figures.radial_profiles(path("fig2c_density_gamma"), [r["gamma2_n500"], r["gamma4_n500"]],
                                              [r"$\Gamma = 2$", r"$\Gamma = 4$"], "N = 500, $R_S$"),
         "rho_aspect": figures.radial_profiles(path("fig2d_density_aspect"),
-                                              [r["gamma2_n500"], r["gamma2_n500_aspect1.1"]],
+                                              [r["gamma2_n500"], r[next(n for n in r if n.startswith("gamma2_rho") and n.endswith("aspect1.1"))]],
                                               [r"$A_r = 2$", r"$A_r = 1.1$"], r"$\Gamma = 2$"),
         "fluctuations": figures.number_fluctuations(path("fig3a_number_fluctuations"),
                                                     [r["gamma3_n900"], r["gamma3_n5500_large"]],
@@ -75,19 +76,30 @@ def make_figures(outdir, results, plan):
     for n in ["gamma2_n500", "gamma4_n500"] + series["protocol"] + series["noise"]:
         model = r[n]["model"]
         points.append((n, model["drive_variance"] / model["drive_mean"] ** 2,
-                       r[n]["wall_aggregation"]["value"], r[n]["wall_aggregation"]["error"]))
+                       r[n]["wall_fraction"]["value"], r[n]["wall_fraction"]["error"]))
     made["noise"] = figures.aggregation_against_noise(path("aggregation_against_noise"), points)
     return {k: os.path.relpath(v, outdir) for k, v in made.items()}
 
 
+def _verdict(c):
+    if c["holds"] is None:
+        return f"undecided ({c['undecided'].replace('_', ' ')})"
+    return "holds" if c["holds"] else "fails"
+
+
+def _halves(c):
+    h = c.get("statistic_halves")
+    return "n/a" if not h else " / ".join(_fmt(x["value"]) for x in h)
+
+
 def _claims_table(claims):
-    lines = ["| claim | criterion | measured | ± | holds | first criterion: measured, holds |",
-             "|---|---|---|---|---|---|"]
+    lines = ["| claim | source | criterion | deciding statistic | measured | ± | halves | reference | verdict "
+             "| previous criterion: measured, holds |", "|---|---|---|---|---|---|---|---|---|---|"]
     for c in claims:
         first = (f"{_fmt(c['measured_v1'])}, {_fmt(c['holds_v1'])}" if "criterion_v1" in c else "unchanged")
-        holds = _fmt(c["holds"]) + (" (not stationary)" if c.get("stationary") is False else "")
-        lines.append(f"| {c['claim']} | {c['criterion']} | {_fmt(c['measured'])} | {_fmt(c['uncertainty'], 2)} "
-                     f"| {holds} | {first} |")
+        ref = (f"{_fmt(c['reference'])} ± {_fmt(c.get('reference_error'), 2)}" if "reference" in c else "")
+        lines.append(f"| {c['claim']} | {c['source']} | {c['criterion']} | {c['statistic']} | {_fmt(c['measured'])} "
+                     f"| {_fmt(c['uncertainty'], 2)} | {_halves(c)} | {ref} | {_verdict(c)} | {first} |")
     return lines
 
 
@@ -95,8 +107,11 @@ def _quotes(claims):
     lines = []
     for c in claims:
         lines.append(f"* **{c['claim']}.** Paper: \"{c['quote']}\"")
+        if c.get("drift") and c["holds"] is None:
+            lines.append(f"  Between the halves the deciding statistic moves by {_fmt(c['drift']['change'])} "
+                         f"({_fmt(c['drift']['share_of_distance'])} of its distance to the threshold).")
         if "criterion_v1" in c:
-            lines.append(f"  First criterion: {c['criterion_v1']}. Changed because {c['change']}.")
+            lines.append(f"  Previous criterion: {c['criterion_v1']}. Changed because {c['change']}.")
     return lines
 
 
@@ -149,11 +164,14 @@ def write(outdir, plan, rows, single_rod_figures, calibrations, results, claims,
     write_json(os.path.join(outdir, "claims.json"), claims)
     figs = make_figures(outdir, results, plan)
     c = plan["collective"]
-    holds, counted = claims_verdict(claims)
+    count = claims_verdict(claims)
+    criteria = criteria_provenance()
     img = lambda key, alt: f"![{alt}]({figs[key]})"   # noqa: E731
     text = [
         f"# Swarming and swirling of polar rods: reproduction ({plan['name']} plan)", "",
-        f"**{holds} of {counted} claims hold** ({len(claims) - counted} extra check(s) not counted). Wall time "
+        f"**{count['holds']} of {count['counted']} claims hold, {count['fails']} fail, {count['undecided']} are "
+        f"undecided** (every claim counts). Criteria: `reproduction/criteria.toml` (sha256 "
+        f"{criteria['sha256'][:12]}, last committed in {criteria['commit'] or 'n/a'}). Wall time "
         f"{wall_seconds / 60:.1f} min (this invocation; a rerun reuses what an earlier one wrote). "
         f"Collective runs: seeds {', '.join(map(str, c['seeds']))}, each to "
         f"t = {c['t_end']:g} t0 (the large system to {c['large_t_end']:g} t0, runs that name their own end to "
@@ -162,7 +180,8 @@ def write(outdir, plan, rows, single_rod_figures, calibrations, results, claims,
         f"{plan['blocks']} disjoint blocks of time (velocity measures: over the blocks that hold whole "
         "displacements, none if fewer than two; the Delta n slope: its own 10-block jackknife); over seeds, "
         "the larger of the propagated block errors and the seeds' scatter. 'Beyond error' = by more than two. "
-        "A claim on a run whose window halves differ beyond error is undecided. "
+        "A claim is decided on its own statistic, on the whole window and on each half (criteria.toml); the "
+        "stationarity of the wall fraction and Q is a diagnostic. "
         "Units: d = 4.76 mm, t0 = 22.0 ms, force m g. Every number below is in `claims.json` and in "
         "`collective/<run>.json`.", "",
         "## Claims", "", *_claims_table(claims), "", "### What the paper says", "", *_quotes(claims), "",
@@ -188,8 +207,9 @@ def write(outdir, plan, rows, single_rod_figures, calibrations, results, claims,
         img("correlation", "C(r)"), img("angle", "angle distribution"), "",
         "## How aggregation depends on the drive", "",
         "Runs `fixed_friction_*` take the fixed-friction calibration; runs `paper_drive_*` hold the paper's "
-        "F = 0.25 (its Gamma = 2) and vary V, with the model's default friction 5 m/t0 and noise time 0.6 t0.", "",
-        img("noise", "wall aggregation against V/F^2"), "",
+        "F = 0.25 (its Gamma = 2) and vary V, with the model's default friction 5 m/t0 and noise time 0.6 t0, at "
+        "the paper's elastic (frictionless) wall.", "",
+        img("noise", "wall fraction against V/F^2"), "",
         "## Every run", "", *_runs_table(results, plan), "",
     ]
     path = os.path.join(outdir, "report.md")

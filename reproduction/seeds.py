@@ -74,7 +74,8 @@ def combine(measures: list) -> dict:
     first = measures[0]
     scalars = [k for k, v in first.items() if isinstance(v, dict) and set(v) == {"value", "error"}]
     out = {key: combine_scalar([m[key] for m in measures]) for key in scalars}
-    out["halves"] = {q: [combine_scalar([m["halves"][q][h] for m in measures]) for h in (0, 1)] for q in HALVES}
+    out["halves"] = {q: [combine_scalar([m["halves"][q][h] for m in measures]) for h in (0, 1)]
+                     for q in first["halves"]}
     differs = {q: halves_differ(out["halves"][q]) for q in HALVES}
     out["stationary"] = {q: None if d is None else not d for q, d in differs.items()}
     out["seeds"] = len(measures)

@@ -188,10 +188,12 @@ class WallAggregation(Computable):
 
 @dataclass(frozen=True)
 class WallFractionResult:
-    """``per_frame`` (frames,) fraction of rods at the wall and its mean ``fraction``."""
+    """``per_frame`` (frames,) fraction of rods at the wall, its mean ``fraction`` and
+    ``at_wall`` (frames, N) which rods are."""
 
     per_frame: np.ndarray
     fraction: float
+    at_wall: np.ndarray
 
 
 class WallFraction(Computable):
@@ -212,9 +214,11 @@ class WallFraction(Computable):
         half = 0.5 * (aspect_ratio - 1.0) * np.stack([np.cos(theta), np.sin(theta)], axis=-1)
         rel = pos - center
         reach = np.maximum(np.linalg.norm(rel + half, axis=-1), np.linalg.norm(rel - half, axis=-1)) + 0.5
-        per_frame = np.mean(reach >= radius - self.band, axis=1)
-        self._result = WallFractionResult(per_frame, float(per_frame.mean()))
+        at_wall = reach >= radius - self.band
+        per_frame = np.mean(at_wall, axis=1)
+        self._result = WallFractionResult(per_frame, float(per_frame.mean()), at_wall)
         return self
 
     per_frame = property(lambda self: self._get("per_frame"), doc="Fraction at the wall per frame (frames,).")
     fraction = property(lambda self: self._get("fraction"), doc="Mean fraction at the wall (0 to 1).")
+    at_wall = property(lambda self: self._get("at_wall"), doc="Whether each rod is at the wall (frames, N).")

@@ -16,11 +16,20 @@ scalars, each ``{"value", "error"}``
     ``contact_decay_length_short`` from velocities over ``short_tau``,
     ``velocity_orientation_mean_cos``, ``velocity_orientation_peak`` (rad; error half a bin),
     ``swirl_coherence`` (:func:`box_coherence` of the ``tau`` field in r < 0.7 R),
+    ``swirl_excess`` (that coherence minus its shuffled null: the same with the velocities
+    permuted among the rods of each frame, SHUFFLES times; the null itself ``swirl_null``),
+    ``velocity_orientation_excess`` (the mean cosine minus its shuffled null,
+    ``velocity_orientation_null``), ``Q_bulk`` (Q of the rods with r < R - 2 l),
+    ``centre_population`` (rods with r < R/2), ``escape_rate`` (per rod per t0, from the wall
+    band to r < R/2, :mod:`.gathering`), ``gather_time`` (t0 from the first frame of the run
+    to 1 - 1/e of the rise of the wall fraction to the window's level), ``flatness`` (of
+    rho(r/R) over equal-area annuli of r < R - l),
     ``swirl_enstrophy`` (enstrophy of the box field over <|v_box|^2> / box^2), ``mean_speed``
     (d / t0 over ``tau``).
 ``halves``
-    ``wall_fraction`` and ``Q`` on the first and the second half of the window, each
-    ``{"value", "error"}``: a run whose halves differ beyond error is not stationary.
+    every scalar on the first and the second half of the window, each ``{"value", "error"}``
+    (:func:`_halves`): the claims of the paper are decided on both; a run whose wall fraction
+    or Q differs between its halves beyond error is reported as not stationary.
 ``curves``
     ``rho`` (r/R, rho), ``number_fluctuations`` (n, Delta n, fitted mask, intercept), ``C`` and
     ``C_short`` (r, C), ``angle`` (phi, pdf), ``field`` (box centres, the last ``tau`` field
@@ -43,15 +52,19 @@ import math
 import numpy as np
 
 from ..shape import PAPER_T0_S
-from ..window import analysis_window, plateau_start
+from ..window import PAPER_TAU_T0, analysis_window, plateau_start
 from .alignment import VelocityOrientationAngle
 from .correlation import contact_decay_length, decay_length, pair_sums
 from .density import RadialDensity, WallAggregation, WallFraction
+from .gathering import bulk_areas, escape_rate, flatness_of, gather_time_and_error, in_centre
 from .fluctuations import REFERENCE_SLOPES, NumberFluctuations
 from .order import NearestNeighbourOrder
 from .velocity import BoxVelocityField, box_coherence, displacement_velocities
 
-SCHEMA = 2
+SCHEMA = 3
+#: Permutations of the velocities among the rods of a frame that make the shuffled null of the
+#: swirl and alignment measures.
+SHUFFLES = 8
 #: Lag of the short-time velocities of C(r): a rod's own velocity, 0.25 s of the paper's rod.
 SHORT_TAU_T0 = 0.25 / PAPER_T0_S
 #: Start frames of the velocity analyses are taken this many per lag (displacements over one
@@ -63,7 +76,7 @@ MAX_SHORT_STARTS = 40
 CORRELATION_RANGE = 30.0
 #: The same for the short-lag C(r), which decays within a few rod lengths.
 SHORT_CORRELATION_RANGE = 15.0
-#: Quantities whose two halves decide whether a run is stationary.
+#: Quantities whose two halves are reported as the run's stationarity (a diagnostic).
 HALVES = ("wall_fraction", "Q")
 
 
@@ -150,12 +163,14 @@ def _velocities(pos, th, lag, interval, starts):
 
 
 def measure(positions, theta, times, radius, aspect_ratio, from_time=None, tau=None, blocks=5, box=2.0,
-            short_tau=SHORT_TAU_T0, earliest=None):
+            short_tau=SHORT_TAU_T0, earliest=None, halves=True):
     """All measures (see the module docstring) of frames positions (F, N, 2) in d, theta (F, N)
     rad at ``times`` (F,) in t0, in a container of radius R (d) of rods of aspect ratio A_r.
     The window starts at ``from_time`` (t0), or if None where the wall population and the
-    local order stop changing but not before ``earliest`` (t0); velocities over ``tau`` (t0; the paper's 5 s or half the window, see
-    :func:`reduced2d.window.analysis_window`) and ``short_tau``; boxes of side ``box`` (d)."""
+    local order stop changing but not before ``earliest`` (t0); velocities over ``tau`` (t0;
+    None: the paper's 5 s or a quarter of the window, so that each half holds whole
+    displacements of the same lag) and ``short_tau``; boxes of side ``box`` (d). With
+    ``halves``, every scalar is also measured on each half of the window (same lags)."""
     times = np.asarray(times, float)
     wall_series = WallFraction().compute(positions, theta, radius, aspect_ratio).per_frame
     order_series = NearestNeighbourOrder().compute(positions, theta).per_frame
@@ -165,6 +180,9 @@ def measure(positions, theta, times, radius, aspect_ratio, from_time=None, tau=N
         start = "plateau"
         if earliest is not None and earliest > from_time:
             from_time, start = float(earliest), "earliest"
+    if tau is None:
+        later = times[times >= from_time - 1e-9]
+        tau = min(PAPER_TAU_T0, 0.25 * (later[-1] - later[0])) if later.size > 1 else None
     keep, lag, interval = analysis_window(times, from_time, tau)
     pos, th = np.asarray(positions, float)[keep], np.asarray(theta, float)[keep]
     frames = len(pos)
@@ -206,15 +224,39 @@ def measure(positions, theta, times, radius, aspect_ratio, from_time=None, tau=N
         speed2 = np.nanmean(np.sum(field.velocity ** 2, axis=-1))
         return field.enstrophy * box ** 2 / speed2
 
-    def halves(series):
-        out = []
-        for half in np.array_split(everything, 2):
-            parts = np.array_split(np.arange(len(half)), blocks) if len(half) >= 2 * blocks else []
-            out.append(series_mean_and_error(series[half], parts))
-        return out
+    def shuffled_mean(statistic, idx):
+        """Mean of statistic(positions, velocities, angles) over SHUFFLES permutations of the
+        velocities among the rods of each start frame in ``idx`` (a fixed stream: the same null
+        on every call)."""
+        rng = np.random.default_rng(0)
+        values = []
+        for _ in range(SHUFFLES):
+            order = np.argsort(rng.random(dvel[idx].shape[:2]), axis=1)
+            values.append(statistic(dpos[idx], np.take_along_axis(dvel[idx], order[..., None], axis=1), dth[idx]))
+        return float(np.mean(values))
+
+    def coherence(p, v, _):
+        return box_coherence(p, v, radius, box)
+
+    def mean_cos(p, v, t):
+        return VelocityOrientationAngle(box).compute(p, v, t, radius).mean_cos
+
+    bulk = radius - 2.0 * aspect_ratio
+    bulk_q = (NearestNeighbourOrder().compute(pos, th, inside=bulk).per_frame if bulk > 0
+              else np.full(frames, np.nan))
+    centre = in_centre(pos, radius)
+    at_wall = WallFraction().compute(pos, th, radius, aspect_ratio).at_wall
+    escapes, escape_blocks = escape_rate(at_wall, centre, interval, frame_blocks)
+    wall_fraction = series_mean_and_error(fraction_series, frame_blocks)
+
+    if radius > aspect_ratio:       # rho(r/R) in the bulk, per block (a whole window is their sum)
+        block_areas = [bulk_areas(pos[b], th[b], radius, aspect_ratio) for b in (frame_blocks or [everything])]
+        flat = {"value": flatness_of(np.sum(block_areas, axis=0)),
+                "error": block_error([flatness_of(a) for a in block_areas]) if frame_blocks else np.nan}
+    else:
+        flat = {"value": np.nan, "error": np.nan}
 
     wall_box = WallAggregation().compute(pos, th, radius, aspect_ratio, blocks=frame_blocks or None)
-    density = RadialDensity().compute(pos, th, radius, aspect_ratio)
     corr, corr_short = correlation(sums, every_start), correlation(short_sums, np.arange(len(short_starts)))
     angle = alignment(every_start)
     field = BoxVelocityField(box).compute(dpos[-1:], dvel[-1:], radius)
@@ -229,8 +271,13 @@ def measure(positions, theta, times, radius, aspect_ratio, from_time=None, tau=N
         "wall_aggregation": {"value": wall_box.ratio, "error": block_error(wall_box.block_ratios)},
         "rho_wall": {"value": wall_box.rho_wall, "error": np.nan},
         "rho_centre": {"value": wall_box.rho_centre, "error": np.nan},
-        "wall_fraction": series_mean_and_error(fraction_series, frame_blocks),
+        "wall_fraction": wall_fraction,
         "Q": series_mean_and_error(q_series, frame_blocks),
+        "Q_bulk": series_mean_and_error(bulk_q, frame_blocks),
+        "centre_population": series_mean_and_error(centre.sum(axis=1).astype(float), frame_blocks),
+        "escape_rate": {"value": escapes, "error": block_error(escape_blocks)},
+        "gather_time": gather_time_and_error(times, wall_series, wall_fraction["value"], wall_fraction["error"]),
+        "flatness": flat,
         "fluctuation_slope": {"value": fluct.slope if fluctuations else np.nan,
                               "error": fluct.slope_error if fluctuations else np.nan},
         "contact_decay_length": value_and_error(lambda i: contact_length(sums, i), every_start, vblocks),
@@ -241,10 +288,18 @@ def measure(positions, theta, times, radius, aspect_ratio, from_time=None, tau=N
         "velocity_orientation_peak": {"value": angle.peak, "error": 0.5 * (angle.edges[1] - angle.edges[0])},
         "swirl_coherence": value_and_error(lambda i: box_coherence(dpos[i], dvel[i], radius, box),
                                            every_start, vblocks),
+        "swirl_null": value_and_error(lambda i: shuffled_mean(coherence, i), every_start, vblocks),
+        "swirl_excess": value_and_error(lambda i: coherence(dpos[i], dvel[i], None) - shuffled_mean(coherence, i),
+                                        every_start, vblocks),
+        "velocity_orientation_null": value_and_error(lambda i: shuffled_mean(mean_cos, i), every_start, vblocks),
+        "velocity_orientation_excess": value_and_error(
+            lambda i: mean_cos(dpos[i], dvel[i], dth[i]) - shuffled_mean(mean_cos, i), every_start, vblocks),
         "swirl_enstrophy": value_and_error(swirl, every_start, vblocks),
         "mean_speed": {"value": float(speed.mean()), "error": np.nan},
-        "halves": {"wall_fraction": halves(fraction_series), "Q": halves(q_series)},
-        "curves": {
+    }
+    if halves:
+        density = RadialDensity().compute(pos, th, radius, aspect_ratio)
+        result["curves"] = {
             "rho": {"r_over_R": density.centres, "rho": density.rho},
             "number_fluctuations": None if not fluctuations else {
                 "r_over_R": fluct.radii, "n": fluct.mean, "delta_n": fluct.std,
@@ -256,9 +311,34 @@ def measure(positions, theta, times, radius, aspect_ratio, from_time=None, tau=N
             "field": {"centres": field.centres, "velocity": field.velocity[0], "vorticity": field.vorticity[0]},
             "wall_fraction": {"time": times, "fraction": wall_series},
             "Q_series": {"time": times, "Q": order_series},
-        },
-    }
+        }
+        result["halves"] = _halves(positions, theta, times, keep, lag * interval, wall_series, radius, aspect_ratio,
+                                   blocks, box, short_tau)
     return jsonable(result)
+
+
+def scalar_names(result) -> list:
+    """The names of the {"value", "error"} entries of a measure dict."""
+    return [k for k, v in result.items() if isinstance(v, dict) and set(v) == {"value", "error"}]
+
+
+def _halves(positions, theta, times, keep, tau, wall_series, radius, aspect_ratio, blocks, box, short_tau):
+    """{scalar: [first half, second half]}: every scalar of :func:`measure` on each half of the
+    window ``keep`` (velocities over the whole window's ``tau`` where a half holds such
+    displacements, else half its span); the time to gather reads the whole run against each
+    half's plateau."""
+    frames = np.flatnonzero(keep)
+    parts = []
+    for half in np.array_split(frames, 2):
+        t = times[half]
+        span = t[-1] - t[0]
+        part = measure(np.asarray(positions)[half], np.asarray(theta)[half], t, radius, aspect_ratio,
+                       from_time=t[0], tau=tau if tau < span else 0.5 * span, blocks=blocks, box=box,
+                       short_tau=min(short_tau, 0.5 * span), halves=False)
+        part["gather_time"] = gather_time_and_error(times, wall_series, part["wall_fraction"]["value"],
+                                                    part["wall_fraction"]["error"])
+        parts.append(part)
+    return {name: [jsonable(p[name]) for p in parts] for name in scalar_names(parts[0])}
 
 
 def halves_differ(halves) -> bool | None:
