@@ -113,9 +113,13 @@ def _summary(data, gamma=None, source="the calibration"):
             "torque_variance", "torque_variance_err", "rotational_friction",
             "rotational_friction_err", "rotational_diffusion", "rotational_diffusion_err",
             "chi2", "dof", "heading_chi2", "n_seeds", "locked_seeds", "misfit", "si")
+    from .fit import at_bound
     out_rows = []
     for r in rows:
         e = {k: r.get(k) for k in keep}
+        e["at_bound"] = r["at_bound"] if "at_bound" in r else at_bound(r)   # tables made before the flag
+        for name in e["at_bound"]:
+            e[name + "_err"] = None
         si = r.get("si") or {}
         e["rotational_diffusion_rad2_s"] = si.get("rotational_diffusion_rad2_s")
         e["rotational_diffusion_err_rad2_s"] = si.get("rotational_diffusion_rad2_s_err")
@@ -131,7 +135,7 @@ def _summary(data, gamma=None, source="the calibration"):
 def _text(summary):
     lines = [f"{'A_r':>4} {'Gamma':>6} {'F':>9} {'+-':>8} {'V':>10} {'+-':>9} {'gamma':>7} {'+-':>6} "
              f"{'g_perp':>7} {'tau_xi':>6} {'chi2/dof':>8} {'KS max':>6}  {'F [N]':>9} {'V [N^2]':>9} "
-             f"{'D_r [rad^2/s]':>13}"]
+             f"{'D_r [rad^2/s]':>13}  at bound"]
     for r in summary["gammas"]:
         ks = max(m["ks"] for m in r["misfit"]) if r.get("misfit") else float("nan")
         dr = r.get("rotational_diffusion_rad2_s")
@@ -139,7 +143,7 @@ def _text(summary):
                      f"{r['V_err'] or 0:9.2g} {r['gamma_friction']:7.4g} {r['gamma_friction_err'] or 0:6.2g} "
                      f"{r.get('perpendicular_friction') or r['gamma_friction']:7.4g} {r['tau_noise']:6.3g} {r['chi2'] / max(r['dof'], 1):8.3g} {ks:6.3f}  "
                      f"{r['si']['F_N']:9.3e} {r['si']['V_N2']:9.3e} "
-                     f"{dr if dr is not None else float('nan'):13.3g}")
+                     f"{dr if dr is not None else float('nan'):13.3g}  {', '.join(r['at_bound']) or '-'}")
     for e in summary["excluded"]:
         lines.append(f"{e['aspect_ratio'] or float('nan'):4.3g} {e['gamma']:6.3g} excluded: {e['reason']}")
     lines.append("units: " + ", ".join(f"{k}={v}" for k, v in summary["units"].items()))

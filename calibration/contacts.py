@@ -57,9 +57,11 @@ def _paired(row_3d: dict, row_2d: dict, keys, compared, error) -> dict:
 
 
 def compare_rows(row_3d: dict, row_2d: dict) -> dict:
-    """One wall case: each compared quantity in 3D and 2D with errors and z."""
+    """One wall case: each compared quantity in 3D and 2D with errors and z, and the
+    Kaplan-Meier estimates of the stay at the wall (censored stays as censored)."""
     out = _paired(row_3d, row_2d, ("gamma", "aspect_ratio", "angle_deg", "n_touched", "duration_s"),
                   COMPARED, _error)
+    out["residence_survival"] = {"3d": row_3d.get("residence_survival"), "2d": row_2d.get("residence_survival")}
     out["tilt_fraction_3d"] = row_3d.get("tilt_fraction")
     out["climb_fraction_3d"] = row_3d.get("climb_fraction")
     return out
@@ -123,6 +125,7 @@ def compare_collisions(path_3d: str, calibration=None, noise: str = "all", seed:
                                 seed=seed, sample_interval=frame_t0)
         keys = ("gamma", "aspect_ratio", "angle_deg", "n_touched", "duration_s")
         out["cases"] += [{**_paired(a, b, keys, COMPARED_COLLISIONS, _collision_error),
+                          "encounter_survival": {"3d": a.get("encounter_survival"), "2d": b.get("encounter_survival")},
                           **{k: {"3d": a[k], "2d": b[k]} for k in
                              ("approach_angle_deg", "heading_change_sd_deg", "heading_change_counts")},
                           "heading_change_edges_deg": a["heading_change_edges_deg"],

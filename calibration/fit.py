@@ -166,6 +166,26 @@ PERP_TURN_MAX_RAD2 = 0.1              # that rule uses the taus where <dphi^2> i
 AXIAL_TURN_MAX_RAD2 = 0.1             # and so does the axial fit (with the two shortest always)
 
 
+#: A fitted rate within this relative distance of its search bound sits at the bound.
+AT_BOUND_RTOL = 1e-3
+
+
+def at_bound(row: dict) -> list:
+    """Names of a row's fitted parameters that ended at a search bound (the rotational
+    friction's rate gamma_r / I in HEADING_RATE_BOUNDS; the friction across the axis, when
+    the sideways-path rule fitted it, in SIDEWAYS_RATE_BOUNDS): their value is the bound, and
+    the spread of their bootstrap fits is not an error of a measurement."""
+    inertia = model.model_params(0, 0, 1, 1, aspect_ratio=row.get("aspect_ratio", 2.0)).inertia
+    checks = [("rotational_friction", row.get("rotational_friction"), inertia, HEADING_RATE_BOUNDS)]
+    if row.get("sideways_rule") == "rolling":
+        checks.append(("perpendicular_friction", row.get("perpendicular_friction"), 1.0, SIDEWAYS_RATE_BOUNDS))
+    out = []
+    for name, value, scale, bounds in checks:
+        if value is not None and any(abs(value / scale - b) <= AT_BOUND_RTOL * b for b in bounds):
+            out.append(name)
+    return out
+
+
 def _masked(stat: dict, mask) -> dict:
     """The per-tau statistics at the taus of ``mask`` (others, like the jump rate, as they are)."""
     return {k: v[mask] if np.shape(v) == np.shape(mask) else v for k, v in stat.items()}
@@ -395,6 +415,9 @@ def fit_gamma(tracks: targets.Tracks, settings: FitSettings, plate_speed: float 
     row["perpendicular_chi2"] = side_chi2
     row["sideways_rule"] = "rolling" if rolling else "isotropic"
     row["aspect_ratio"] = float(settings.aspect_ratio)
+    row["at_bound"] = at_bound(row)
+    for name in row["at_bound"]:
+        row[name + "_err"] = None               # the bound, not a measurement
     row["misfit"] = misfit(tracks, tracks.lags(settings.taus), taus, params, settings.aspect_ratio)
     row["statistics"] = {"tau": taus.tolist(), **{k: v.tolist() for k, v in stat.items()},
                          **{k + "_se": v.tolist() for k, v in se.items()}}

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .wall import TILT_RAD, first_stay, mean_sem
+from .wall import TILT_RAD, first_stay, mean_sem, survival
 
 #: two rods touch when the gap between their shapes is at most this [d]
 TOUCH_GAP_D = 0.05
@@ -73,7 +73,8 @@ def summary(encounters) -> dict:
     """The keys shared by both commands, over the pairs of one case: n_pairs, n_touched,
     separated_fraction; encounter_time_s, contact_time_s, touching_fraction,
     approach_angle_deg, tilt_fraction with their standard errors (``_sem``) over the pairs
-    that touched (censored collisions at their censored length); over both rods of the
+    that touched (censored collisions at their censored length; encounter_survival the
+    Kaplan-Meier estimate that treats them as censored, rods_common.wall.survival); over both rods of the
     separated pairs, the size of the heading change (heading_change_abs_deg, its _sem), the
     sd of the signed change, and the counts of its size in CHANGE_EDGES_DEG bins."""
     touched = [e for e in encounters if e["touched"]]
@@ -82,6 +83,7 @@ def summary(encounters) -> dict:
     for key in ("encounter_time_s", "contact_time_s", "touching_fraction", "approach_angle_deg",
                 "tilt_fraction"):
         out[key], out[_sem_key(key)] = mean_sem(e[key] for e in touched)
+    out["encounter_survival"] = survival([e["encounter_time_s"] for e in touched], [e["separated"] for e in touched])
     changes = _changes(touched)
     out["heading_change_abs_deg"], out["heading_change_abs_sem_deg"] = mean_sem(np.abs(changes))
     out["heading_change_sd_deg"] = float(changes.std(ddof=1)) if changes.size > 1 else None

@@ -9,6 +9,7 @@ pointing into the wall: 0 facing the wall head on, 90 along it, 180 facing away.
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 
@@ -71,15 +72,50 @@ def mean_sem(values):
     return float(x.mean()), (float(x.std(ddof=1) / math.sqrt(x.size)) if x.size > 1 else None)
 
 
+def survival(durations, ended) -> dict:
+    """Kaplan-Meier estimate of how long a stay lasts from ``durations`` (s) and whether each
+    ``ended`` (False: cut short by the end of the run, right-censored): ``median_s`` (None while
+    more than half are still there), ``median_ci_s`` (its 95 % interval, None ends where it is
+    not bounded), ``restricted_mean_s`` (the mean stay up to the longest one observed: the area
+    under the survival curve) and ``censored`` (how many)."""
+    from scipy.stats import CensoredData, ecdf
+    t = np.asarray(durations, float)
+    done = np.asarray(ended, bool)
+    out = {"n": int(t.size), "censored": int((~done).sum()), "median_s": None, "median_ci_s": [None, None],
+           "restricted_mean_s": None}
+    if t.size == 0:
+        return out
+    if not done.any():
+        out["restricted_mean_s"] = float(t.max())
+        return out
+    sf = ecdf(CensoredData(uncensored=t[done], right=t[~done])).sf
+    times, prob = sf.quantiles, sf.probabilities
+    below = np.flatnonzero(prob <= 0.5)
+    out["median_s"] = float(times[below[0]]) if below.size else None
+    with warnings.catch_warnings():      # undefined where S = 0 or 1: those ends stay None
+        warnings.simplefilter("ignore", RuntimeWarning)
+        ci = sf.confidence_interval(0.95)
+    for k, curve in enumerate((ci.low.probabilities, ci.high.probabilities)):
+        hit = np.flatnonzero(curve <= 0.5)
+        out["median_ci_s"][k] = float(times[hit[0]]) if hit.size else None
+    steps = np.concatenate([[0.0], times, [t.max()]])
+    levels = np.concatenate([[1.0], prob])
+    out["restricted_mean_s"] = float(np.sum(levels * np.diff(np.minimum(steps, t.max()))))
+    return out
+
+
 def summary(encounters) -> dict:
     """The keys shared by both commands, over the rods of one (Gamma, aspect ratio, angle):
     residence_time_s and residence_time_sem_s (over the rods that touched, censored stays
     counted at their censored length: a lower bound when escape_fraction < 1),
+    residence_survival (the Kaplan-Meier estimate that treats those stays as censored, see
+    :func:`survival`),
     escape_fraction, the leaving heading (mean, sd and counts in ANGLE_EDGES_DEG bins),
     incidence, touching, tilt and climb fractions (None where the model has no tilt)."""
     touched = [e for e in encounters if e["touched"]]
     out = {"n_rods": len(encounters), "n_touched": len(touched)}
     out["residence_time_s"], out["residence_time_sem_s"] = mean_sem(e["residence_s"] for e in touched)
+    out["residence_survival"] = survival([e["residence_s"] for e in touched], [e["escaped"] for e in touched])
     out["escape_fraction"] = float(np.mean([e["escaped"] for e in touched])) if touched else None
     leaving = np.array([e["leaving_heading_deg"] for e in touched if e["escaped"]], float)
     out["leaving_heading_mean_deg"] = float(leaving.mean()) if leaving.size else None

@@ -286,3 +286,31 @@ def test_turning_axis_feeds_the_sideways_path_as_turning_variance_says(lag):
     sem = x.std(ddof=1) / np.sqrt(x.size)
     assert sem < 0.1 * theory
     assert abs(x.mean() - theory) < 4 * sem, (x.mean(), theory, sem)
+
+
+@functools.lru_cache(maxsize=None)
+def _heading_row(rate):
+    """The fit of free rods with torque noise whose rotational friction relaxes at ``rate`` / t0."""
+    inertia = model.model_params(0, 0, 1, 0.6).inertia
+    p = model.model_params(TRUE["F"], TRUE["V"], TRUE["gamma_friction"], 0.6, torque_variance=2e-3,
+                           rotational_friction=rate * inertia)
+    t, pos, ang = free_rod_tracks(p, RunParams(dt=0.01), 128, SAMPLE, 800, seed=11)
+    k = int(np.ceil(10.0 / SAMPLE))
+    tr = targets.from_free_rods(t[k:] - t[k], pos[k:], ang[k:])
+    return fit.fit_gamma(tr, fit.FitSettings(taus=TAUS, n_boot=30)), inertia
+
+
+def test_a_rotational_friction_inside_its_bounds_is_recovered_with_an_honest_error():
+    row, inertia = _heading_row(0.3)
+    assert row["at_bound"] == []
+    err = row["rotational_friction_err"]
+    assert 0 < err < 0.5 * row["rotational_friction"]
+    assert abs(row["rotational_friction"] - 0.3 * inertia) < 3 * err
+    assert abs(row["torque_variance"] - 2e-3) < 3 * row["torque_variance_err"]
+
+
+def test_a_rotational_friction_beyond_its_bound_is_flagged_without_an_error():
+    row, inertia = _heading_row(6.0)
+    assert row["at_bound"] == ["rotational_friction"]
+    assert row["rotational_friction"] == pytest.approx(fit.HEADING_RATE_BOUNDS[1] * inertia, rel=1e-3)
+    assert row["rotational_friction_err"] is None

@@ -138,3 +138,19 @@ def test_rods_bounce_wall_writes_stays_with_the_same_keys(tmp_path):
     bad = subprocess.run([sys.executable, "-m", "bouncing3d", "wall", "--gamma", "2", "--angles", "0,95",
                           "--out", str(tmp_path / "x.h5")], capture_output=True, text=True)
     assert bad.returncode == 2 and "angles" in bad.stderr
+
+
+def test_survival_is_the_kaplan_meier_estimate_of_censored_stays():
+    from rods_common.wall import survival
+    # stays 1, 2, 3(cut), 4, 5(cut), 6: at 1 S = 5/6; at 2 S = 4/6; 3 leaves the risk set; at 4
+    # S = 4/6 * 2/3 = 4/9 (the median: first S <= 1/2); at 6 S = 4/9 * 0 = 0
+    out = survival([1, 2, 3, 4, 5, 6], [True, True, False, True, False, True])
+    assert out["median_s"] == 4.0 and out["censored"] == 2 and out["n"] == 6
+    # area under S: 1 * 1 + 1 * 5/6 + 2 * 4/6 + 2 * 4/9
+    assert out["restricted_mean_s"] == pytest.approx(1 + 5 / 6 + 8 / 6 + 8 / 9)
+    lo, hi = out["median_ci_s"]
+    assert lo is not None and lo <= 4.0 and (hi is None or hi >= 4.0)
+    # without censoring the restricted mean is the plain mean; all censored: no median
+    assert survival([1, 2, 3], [True] * 3)["restricted_mean_s"] == pytest.approx(2.0)
+    every = survival([1, 2, 3], [False] * 3)
+    assert every["median_s"] is None and every["restricted_mean_s"] == 3.0
