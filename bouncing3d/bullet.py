@@ -31,6 +31,8 @@ from .constants import G_M_S2
 
 WALL_HEIGHT_M = 0.02        # the wall of PlateWorld: 4 rod diameters tall,
 WALL_THICKNESS_M = 0.01     # and 1 cm thick [m]
+CONTAINER_SEGMENTS = 96     # boxes of the circular wall
+COMPOUND_LIMIT = 16         # pybullet builds at most this many shapes into one compound
 
 
 @dataclass(frozen=True)
@@ -131,11 +133,16 @@ class PlateWorld:
         pair at the rod's lateral_friction (its rolling and spinning lengths are divided
         by the plate's coefficient for the same reason).  The restitution of a rod-rod
         contact is the product of the two rods' current values (:meth:`set_restitution`).
+    container_radius_m : if given (and no ``wall_y_m``), a circular wall about the origin
+        whose inner face is at this radius: CONTAINER_SEGMENTS boxes, WALL_HEIGHT_M tall and
+        WALL_THICKNESS_M thick, each touching the circle at its middle (the polygon strays at
+        most R (1 - cos(pi / n)) from it, 0.05 % of R), of the flat wall's material.
     """
 
     def __init__(self, rod: Rod, poses, gamma: float, frequency_hz: float,
                  settings: EngineSettings = EngineSettings(), flips=None,
-                 wall_y_m: float | None = None, rod_rod_friction: float | None = None):
+                 wall_y_m: float | None = None, rod_rod_friction: float | None = None,
+                 container_radius_m: float | None = None):
         self.rod, self.gamma, self.frequency_hz, self.settings = rod, gamma, frequency_hz, settings
         self.collide = rod_rod_friction is not None
         if self.collide and not (math.isfinite(rod_rod_friction) and 0.0 < rod_rod_friction <= 2.0):
@@ -196,6 +203,8 @@ class PlateWorld:
                               rollingFriction=0.0, spinningFriction=0.0,
                               contactProcessingThreshold=0.0, physicsClientId=c)
             pb.setCollisionFilterGroupMask(self.wall, -1, 1, 2, physicsClientId=c)
+        self.container = [] if wall_y_m is not None or container_radius_m is None else \
+            self._container(container_radius_m)
 
         flips = [False] * len(poses) if flips is None else list(flips)
         if len(flips) != len(poses):
@@ -215,6 +224,31 @@ class PlateWorld:
             self._setup_rod(b)
         pb.setCollisionFilterGroupMask(self.plate, -1, 1, 2, physicsClientId=c)
         self._index = {b: i for i, b in enumerate(self.rods)}
+
+    def _container(self, radius_m: float) -> list:
+        """The circular wall (see the class docstring): static bodies of up to
+        COMPOUND_LIMIT boxes each (pybullet's most per compound shape)."""
+        c, s, n = self.cid, self.s, CONTAINER_SEGMENTS
+        half = [(radius_m + WALL_THICKNESS_M) * math.tan(math.pi / n) * s, WALL_THICKNESS_M * s / 2,
+                WALL_HEIGHT_M * s / 2]
+        centre = (radius_m + WALL_THICKNESS_M / 2) * s
+        angles = [2 * math.pi * k / n for k in range(n)]
+        bodies = []
+        for first in range(0, n, COMPOUND_LIMIT):
+            part = angles[first:first + COMPOUND_LIMIT]
+            shape = pb.createCollisionShapeArray(
+                [pb.GEOM_BOX] * len(part), halfExtents=[half] * len(part),
+                collisionFramePositions=[[centre * math.cos(a), centre * math.sin(a), WALL_HEIGHT_M * s / 2]
+                                         for a in part],
+                collisionFrameOrientations=[[0.0, 0.0, math.sin(0.5 * a + math.pi / 4), math.cos(0.5 * a + math.pi / 4)]
+                                            for a in part], physicsClientId=c)
+            body = pb.createMultiBody(baseMass=0.0, baseCollisionShapeIndex=shape, basePosition=[0, 0, 0],
+                                      physicsClientId=c)
+            pb.changeDynamics(body, -1, lateralFriction=self._surface_mu, restitution=1.0, rollingFriction=0.0,
+                              spinningFriction=0.0, contactProcessingThreshold=0.0, physicsClientId=c)
+            pb.setCollisionFilterGroupMask(body, -1, 1, 2, physicsClientId=c)
+            bodies.append(body)
+        return bodies
 
     def _rod_shape(self, rod, settings, flipped: bool) -> int:
         c, s = self.cid, self.s
@@ -345,6 +379,26 @@ class PlateWorld:
                                  [ca * w[0] - sa * w[1], sa * w[0] + ca * w[1], w[2]], physicsClientId=c)
         if self.wall is not None:
             turn(self.wall)
+
+    def turn_world(self, angle_rad: float) -> None:
+        """Turn every body (each rod with its velocities, the plate and the wall) rigidly by
+        ``angle_rad`` about the vertical through the origin.  With a flat plate, a circular
+        wall about the origin and vertical gravity this is a symmetry of the whole world:
+        every relative pose, and so every contact, is kept; only the engine's own
+        lab-fixed directions (its friction basis) turn with respect to the bodies."""
+        c = self.cid
+        ca, sa = math.cos(angle_rad), math.sin(angle_rad)
+        hz, hw = math.sin(0.5 * angle_rad), math.cos(0.5 * angle_rad)
+        for body in [*self.rods, self.plate, *self.container] + ([self.wall] if self.wall is not None else []):
+            p, (x, y, z, w4) = pb.getBasePositionAndOrientation(body, physicsClientId=c)
+            v, w = pb.getBaseVelocity(body, physicsClientId=c)
+            # q_z(angle) q in double precision
+            q = [hw * x - hz * y, hw * y + hz * x, hw * z + hz * w4, hw * w4 - hz * z]
+            pb.resetBasePositionAndOrientation(body, [ca * p[0] - sa * p[1], sa * p[0] + ca * p[1], p[2]], q,
+                                               physicsClientId=c)
+            if body in self._index:
+                pb.resetBaseVelocity(body, [ca * v[0] - sa * v[1], sa * v[0] + ca * v[1], v[2]],
+                                     [ca * w[0] - sa * w[1], sa * w[0] + ca * w[1], w[2]], physicsClientId=c)
 
     def set_velocity(self, i: int, v_m_s, w_rad_s) -> None:
         pb.resetBaseVelocity(self.rods[i], list(np.asarray(v_m_s, float) * self.s),

@@ -1,7 +1,7 @@
 """Command line: ``rods-bounce`` (also ``python -m bouncing3d``).
 
 Subcommands: run, sweep, scan, summary, plot, wall, wall-summary, collide, collide-summary,
-convergence, drop.  Numbers go to
+collective, collective-summary, convergence, drop.  Numbers go to
 stdout as JSON with --json; errors exit with status 2 and one line on stderr.
 Options may also come from a TOML file (--config) with tables [rod], [engine]
 and [run]; command-line options override it.
@@ -58,7 +58,7 @@ def _check_counts(a) -> None:
         raise ValueError(f"--seeds must be in [1, {MAX_SEEDS}] (got {seeds})")
     for flag in ("out", "outdir"):
         path = getattr(a, flag, None)
-        if path is not None and a.cmd in ("run", "sweep", "wall", "collide", "scan", "plot"):
+        if path is not None and a.cmd in ("run", "sweep", "wall", "collide", "scan", "plot", "collective"):
             check_output(path, f"--{flag}", folder=(flag == "outdir"))
 
 
@@ -273,6 +273,44 @@ def cmd_collide_summary(a):
     _print_collisions(summarize_collisions(a.file), a.json)
 
 
+def _crowd_work(job):
+    """One seed of a crowd (a worker's job): (path, config, resume, overwrite) -> its result."""
+    from .crowd import run_crowd
+    path, config, resume, overwrite = job
+    return run_crowd(path, config, resume=resume and os.path.exists(path), overwrite=overwrite)
+
+
+def cmd_collective(a):
+    from .crowd import CrowdConfig, seed_path, summary
+    from .sweep import executor as sweep_executor, run_worlds
+    if not 1 <= a.seeds <= MAX_SEEDS:
+        raise ValueError(f"--seeds must be in [1, {MAX_SEEDS}] (got {a.seeds})")
+    base = _base_config(a, a.gamma, a.duration, [0])
+    seeds = list(range(a.first_seed, a.first_seed + a.seeds))
+    jobs = []
+    for seed in seeds:
+        config = CrowdConfig(gamma=a.gamma, n_rods=a.n, radius_d=a.radius_d, duration_s=a.duration, seed=seed,
+                             rod=base.rod, settings=base.settings, frequency_hz=base.frequency_hz,
+                             segment_s=a.segment_s, turn_rate_hz=a.turn_rate_hz,
+                             **({"frame_rate_hz": a.frame_rate_hz} if a.frame_rate_hz else {}))
+        path = seed_path(a.out, seed, seeds)
+        if not a.resume:
+            refuse_existing(path, a.overwrite)
+        jobs.append((path, config, a.resume, a.overwrite))
+    done = []
+    with sweep_executor(a.workers, a.scheduler, own_default=True) as executor:
+        run_worlds(executor, _crowd_work, jobs, done.append, None, unit="crowd")
+    _print([{**summary(r["path"]), "path": r["path"], "wall_seconds": r["wall_seconds"],
+             "rod_seconds_per_second": r["rod_seconds_per_second"]} for r in done], a.json)
+
+
+def cmd_collective_summary(a):
+    from .crowd import summary
+    if not os.path.exists(a.file):
+        raise FileNotFoundError(f"no such file: {a.file}")
+    _print(summary(a.file), a.json)
+
+
 def cmd_convergence(a):
     from .convergence import convergence
     base = _base_config(a, a.gamma, a.duration, range(a.seeds))
@@ -382,6 +420,29 @@ def build_parser() -> argparse.ArgumentParser:
     cs.add_argument("file")
     cs.add_argument("--json", action="store_true")
     cs.set_defaults(func=cmd_collide_summary)
+
+    cr = sub.add_parser("collective", help="N colliding rods in a circular container at one Gamma -> an H5MD "
+                                           "file of the projected motion with the 3D tracks beside it, per seed")
+    cr.add_argument("--gamma", type=float, required=True, help="dimensionless plate acceleration")
+    cr.add_argument("--n", type=int, required=True, help="number of rods")
+    cr.add_argument("--radius-d", dest="radius_d", type=float, required=True,
+                    help="container radius in rod diameters")
+    cr.add_argument("--duration", type=float, default=60.0, help="simulated time [s] (default %(default)s)")
+    cr.add_argument("--seeds", type=int, default=1, help="independent crowds (default %(default)s)")
+    cr.add_argument("--first-seed", dest="first_seed", type=int, default=0, help="seed of the first crowd")
+    cr.add_argument("--segment-s", dest="segment_s", type=float, default=1.0,
+                    help="the world is rebuilt from its exact state and checkpointed every this many "
+                         "seconds (default %(default)s)")
+    cr.add_argument("--turn-rate-hz", dest="turn_rate_hz", type=float, default=2500.0,
+                    help="mean rate of the random turns of the whole world (default %(default)s)")
+    _add_batch_options(cr)
+    _add_model_options(cr)
+    cr.set_defaults(func=cmd_collective)
+
+    css = sub.add_parser("collective-summary", help="standing and climbing rods of a 3D crowd file")
+    css.add_argument("file")
+    css.add_argument("--json", action="store_true")
+    css.set_defaults(func=cmd_collective_summary)
 
     c = sub.add_parser("convergence", help="rerun with half the time step and tighter settings")
     c.add_argument("--gamma", type=float, required=True)

@@ -1,0 +1,209 @@
+"""H5MD 1.1 trajectories of rods in the plane: written frame by frame, readable after a crash.
+
+The one layout of the 2D runs (reduced2d) and of the projected motion of the 3D crowd
+(bouncing3d), so every analysis, figure, movie and export reads both.
+
+Layout: ``h5md`` (version, creator, author), ``particles/rods/{position, velocity, angle,
+angular_velocity}`` as time-dependent elements (``step``, ``time``, ``value``; the ``step`` and
+``time`` datasets are shared by hard links), ``particles/rods/box`` (2D, no periodicity; the
+container is the circle in ``parameters``), and ``parameters`` with the full configuration
+(JSON), seed and versions. Datasets are chunked per frame. A frame's values are written and
+flushed before its time and step, so a file killed mid-frame reads as the frames before it.
+"""
+from __future__ import annotations
+
+import json
+import os
+
+import h5py
+import numpy as np
+
+from rods_common.versions import versions as common_versions
+
+CREATOR = "polarrods"
+SCHEMA_VERSION = 1
+ELEMENTS = {"position": (2,), "velocity": (2,), "angle": (), "angular_velocity": ()}
+
+
+class NotOurFileError(ValueError):
+    """The file is not a trajectory written by this package."""
+
+
+def versions():
+    """Versions of the package and of the libraries that shape its numbers."""
+    return common_versions("numpy", "numba", "h5py", python=True)
+
+
+def _create_file(path, n_rods, config: dict, dt: float):
+    """A new trajectory file for ``n_rods`` rods, open (h5py.File)."""
+    f = h5py.File(path, "w")
+    h5md = f.create_group("h5md")
+    h5md.attrs["version"] = np.array([1, 1], dtype=np.int32)
+    creator = h5md.create_group("creator")
+    creator.attrs["name"] = CREATOR
+    creator.attrs["version"] = versions()["polarrods"]
+    author = h5md.create_group("author")
+    author.attrs["name"] = config.get("author", "polarrods user")
+    rods = f.create_group("particles/rods")
+    box = rods.create_group("box")
+    box.attrs["dimension"] = np.int32(2)
+    box.attrs["boundary"] = np.array([b"none", b"none"])
+    first = None
+    for name, shape in ELEMENTS.items():
+        g = rods.create_group(name)
+        if first is None:
+            g.create_dataset("step", (0,), maxshape=(None,), dtype=np.int64, chunks=(1024,))
+            g.create_dataset("time", (0,), maxshape=(None,), dtype=np.float64, chunks=(1024,))
+            first = g
+        else:
+            g["step"] = first["step"]
+            g["time"] = first["time"]
+        g.create_dataset("value", (0, n_rods) + shape, maxshape=(None, n_rods) + shape,
+                         dtype=np.float64, chunks=(1, n_rods) + shape)
+    params = f.create_group("parameters")
+    params.attrs["config"] = json.dumps(config, sort_keys=True)
+    params.attrs["seed"] = int(config["run"]["seed"])
+    params.attrs["versions"] = json.dumps(versions(), sort_keys=True)
+    params.attrs["schema_version"] = SCHEMA_VERSION
+    params.attrs["dt"] = dt
+    f.flush()
+    return f
+
+
+def _open_file(path, mode="r"):
+    """Open a trajectory written by this package (h5py.File), or raise NotOurFileError.
+
+    Read-only opens take no file lock, so a run's file can be read while it is written
+    (each frame is flushed whole before the next is started); such a read can still catch
+    the file mid-write and fail, and is then to be retried.
+    """
+    if not os.path.exists(path):
+        raise NotOurFileError(f"{path} does not exist")
+    try:
+        f = h5py.File(path, mode, locking=False) if mode == "r" else h5py.File(path, mode)
+    except OSError as err:
+        first = str(err).splitlines()[0] if str(err) else type(err).__name__
+        raise NotOurFileError(f"{path}: not an HDF5 file ({first})") from None
+    try:
+        name = f["h5md/creator"].attrs["name"]
+        config = json.loads(f["parameters"].attrs["config"])
+        _ = config["model"], f["particles/rods/position/step"]
+        for element in ELEMENTS:
+            _ = f[f"particles/rods/{element}/value"]
+    except (KeyError, ValueError, TypeError):
+        f.close()
+        raise NotOurFileError(f"{path}: not a polarrods H5MD trajectory (or a damaged one)") from None
+    if name != CREATOR:
+        f.close()
+        raise NotOurFileError(f"{path}: written by {name!r}, not by {CREATOR}")
+    return f
+
+
+class Trajectory:
+    """A trajectory file of this package; the only code that knows its HDF5 layout.
+
+    ``Trajectory(path)`` opens one to read (``mode="r+"`` to truncate or append),
+    :meth:`create` makes a new one; either is a context manager that closes the file.
+    Frames count once their step is stored, which is written last, so a frame cut short by a
+    kill is ignored (and overwritten on resume).
+    """
+
+    def __init__(self, path, mode="r", _file=None):
+        self.path = str(path)
+        self.f = _file if _file is not None else _open_file(path, mode)
+
+    @classmethod
+    def create(cls, path, n_rods, config: dict, dt: float) -> "Trajectory":
+        """A new, empty trajectory for ``n_rods`` rods with this configuration and time step."""
+        return cls(path, _file=_create_file(path, n_rods, config, dt))
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def close(self):
+        self.f.close()
+
+    @property
+    def config(self) -> dict:
+        """The run's configuration ({"model", "run", ...})."""
+        return json.loads(self.f["parameters"].attrs["config"])
+
+    @config.setter
+    def config(self, config: dict):
+        self.f["parameters"].attrs["config"] = json.dumps(config, sort_keys=True)
+
+    @property
+    def model(self) -> dict:
+        return self.config["model"]
+
+    @property
+    def seed(self) -> int:
+        return int(self.f["parameters"].attrs["seed"])
+
+    @property
+    def versions(self) -> dict:
+        return json.loads(self.f["parameters"].attrs["versions"])
+
+    @property
+    def frames(self) -> int:
+        """Frames written whole."""
+        return self.f["particles/rods/position/step"].shape[0]
+
+    @property
+    def steps(self) -> np.ndarray:
+        """Step of every frame (F,)."""
+        return self.f["particles/rods/position/step"][:self.frames]
+
+    @property
+    def times(self) -> np.ndarray:
+        """Time of every frame (F,), t0."""
+        return self.f["particles/rods/position/time"][:self.frames]
+
+    def values(self, element: str):
+        """The h5py dataset of an element (one of ELEMENTS): frames along the first axis, read
+        lazily by index (only its first :attr:`frames` rows are whole)."""
+        return self.f[f"particles/rods/{element}/value"]
+
+    def read(self) -> dict:
+        """Every frame: step, time (F,), position (F, N, 2), velocity (F, N, 2), angle (F, N),
+        angular_velocity (F, N), and config (dict)."""
+        frames = self.frames
+        out = {"step": self.steps, "time": self.times}
+        for name in ELEMENTS:
+            out[name] = self.values(name)[:frames]
+        out["config"] = self.config
+        return out
+
+    def truncate(self, frames):
+        """Keep the first ``frames`` frames (when a run resumes from a checkpoint)."""
+        rods = self.f["particles/rods"]
+        rods["position/step"].resize((frames,))
+        rods["position/time"].resize((frames,))
+        for name in ELEMENTS:
+            rods[name]["value"].resize(frames, axis=0)
+        self.f.flush()
+
+    def append(self, step, time, arrays: dict):
+        """Append one frame: ``arrays`` {element: values (N, ...)}; the values are flushed
+        before the step and time that make the frame count."""
+        rods = self.f["particles/rods"]
+        k = self.frames
+        for name, data in arrays.items():
+            ds = rods[name]["value"]
+            ds.resize(k + 1, axis=0)
+            ds[k] = data
+        self.f.flush()                       # the values are on disk before the step names them
+        rods["position/time"].resize((k + 1,))
+        rods["position/time"][k] = time
+        rods["position/step"].resize((k + 1,))
+        rods["position/step"][k] = step
+        self.f.flush()
+
+
+def read(path):
+    """The whole trajectory at ``path`` as :meth:`Trajectory.read` gives it."""
+    with Trajectory(path) as t:
+        return t.read()
