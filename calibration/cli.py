@@ -80,6 +80,19 @@ def _parser():
                                              "at the same wall (docs/contacts.md)")
     cc = sub.add_parser("collide-compare", help="a rods-bounce collide file against pairs of calibrated "
                                                 "2D rods (docs/contacts.md)")
+    cv = sub.add_parser("collective-compare", help="rods-bounce collective files (one per seed) against the "
+                                                   "calibrated 2D model from the same start (docs/collective3d.md)")
+    cv.add_argument("files", nargs="+", help="rods-bounce collective files, one per seed")
+    cv.add_argument("--calibration", default=None, help="calibration file (default: the shipped one)")
+    cv.add_argument("--noise", choices=("all", "axial"), default="all", help="2D noise channels")
+    cv.add_argument("--from-fraction", type=float, default=0.5,
+                    help="the compared window starts at this fraction of the run (default %(default)s)")
+    cv.add_argument("--keep", default=None, help="folder to keep the 2D twins in (default: none kept)")
+    cv.add_argument("--json", action="store_true", help="print as JSON on stdout")
+    cv.add_argument("--wall-friction", type=float, default=None,
+                    help="Coulomb coefficient of the 2D wall (default: the 2D model's)")
+    cv.add_argument("--restitution", type=float, default=None,
+                    help="rod-rod restitution of the 2D rods (default: the 2D model's)")
     for sp, kind in ((wc, "wall"), (cc, "collide")):
         sp.add_argument("file", help=f"a rods-bounce {kind} file")
         sp.add_argument("--calibration", default=None, help="calibration file (default: the shipped one)")
@@ -313,6 +326,25 @@ def cmd_collide_compare(a):
               f"in contact 3D {_pm(contact['3d'], contact['3d_err'])} s, 2D {_pm(contact['2d'], contact['2d_err'])} s")
 
 
+def cmd_collective_compare(a):
+    from .crowd import COMPARED, compare
+    for path in a.files:
+        if not os.path.exists(path):
+            raise FileNotFoundError(f"no such file: {path}")
+    overrides = {k: v for k, v in (("wall_friction_coefficient", a.wall_friction),
+                                   ("restitution", a.restitution)) if v is not None}
+    out = compare(a.files, a.calibration, a.noise, overrides, a.from_fraction, a.keep)
+    if a.json:
+        print(json.dumps(out, indent=1, allow_nan=False, default=lambda v: None))
+        return
+    print(f"N={out['n_rods']} R={out['radius_d']:g} d A_r={out['aspect_ratio']:g}, {out['seeds']} seed(s), "
+          f"units d and t0 = {out['t0_s'] * 1e3:.1f} ms")
+    for key in COMPARED:
+        r = out[key]
+        z = "n/a" if r["z"] is None else f"{r['z']:+.1f}"
+        print(f"{key:>18}: 3D {_pm(r['3d'], r['3d_err'])}   2D {_pm(r['2d'], r['2d_err'])}   z {z}")
+
+
 def _one_line(err: Exception) -> str:
     """The first line of an error's message (h5py's hold several), or its repr."""
     text = str(err)
@@ -338,7 +370,8 @@ def main(argv=None) -> int:
     a.argv = argv
     try:
         {"run": cmd_run, "show": cmd_show, "plot": cmd_plot, "closure": cmd_closure,
-         "wall-compare": cmd_wall_compare, "collide-compare": cmd_collide_compare}[a.command](a)
+         "wall-compare": cmd_wall_compare, "collide-compare": cmd_collide_compare,
+         "collective-compare": cmd_collective_compare}[a.command](a)
     except (ValueError, FileExistsError, FileNotFoundError, OSError) as e:
         print(f"rods-calibrate {a.command}: error: {_one_line(e)}", file=sys.stderr)
         return 2

@@ -85,14 +85,16 @@ def summary(sim, traj, wall_seconds, steps_done):
     }
 
 
-def start(model: ModelParams, run: RunParams, config: dict, path, overwrite=False, progress=True):
-    """A new run from a random initial state, written to ``path`` (H5MD) and its checkpoint."""
+def start(model: ModelParams, run: RunParams, config: dict, path, overwrite=False, progress=True,
+          placement=None):
+    """A new run from a random initial state (or from ``placement``, see
+    :func:`reduced2d.state.initial_state`), written to ``path`` (H5MD) and its checkpoint."""
     ckpt_path = checkpoint.path_for(path)
     if not overwrite:
         for p in (path, ckpt_path):
             if os.path.exists(p):
                 raise FileExistsError(f"{p} exists; pass --overwrite to replace it")
-    sim = Simulation(model, run, initial_state(model, run.seed))
+    sim = Simulation(model, run, initial_state(model, run.seed, placement))
     end_step = run.steps("t_end", run.t_end)
     with trajectory.Trajectory.create(path, model.n_rods, config, run.dt) as traj:
         return _execute(sim, traj, config, end_step, progress)

@@ -140,10 +140,18 @@ def random_placement(model: ModelParams, rng: np.random.Generator, max_iteration
         f"iterations); lower n_rods or the area fraction")
 
 
-def initial_state(model: ModelParams, seed: int) -> State:
-    """Rods at rest, placed at random without overlap; noise drawn for step 0."""
+def initial_state(model: ModelParams, seed: int, placement=None) -> State:
+    """Rods at rest, placed at random without overlap (or at ``placement``: centres (N, 2) in d
+    and angles (N,), e.g. the start of a 3D crowd); noise drawn for step 0."""
     rng = np.random.default_rng(seed)
-    pos, theta = random_placement(model, rng)
+    if placement is None:
+        pos, theta = random_placement(model, rng)
+    else:
+        pos, theta = (np.array(a, float) for a in placement)
+        if pos.shape != (model.n_rods, 2) or theta.shape != (model.n_rods,) or not (
+                np.all(np.isfinite(pos)) and np.all(np.isfinite(theta))):
+            raise ParameterError(f"placement must hold finite centres ({model.n_rods}, 2) and angles "
+                                 f"({model.n_rods},), got {pos.shape} and {theta.shape}")
     n = model.n_rods
     state = State(step=0, pos=pos, vel=np.zeros((n, 2)), theta=theta, omega=np.zeros(n),
                   noise=np.zeros((n, 3)), noise_step=-1, rng=rng)

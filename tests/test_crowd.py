@@ -144,3 +144,23 @@ def test_a_lone_rod_in_the_crowd_world_drifts_and_turns_as_in_the_sweeps():
         (a, sa), (b, sb) = mean_sem([c[k] for c in crowd]), mean_sem([c[k] for c in sweep])
         assert abs(a - b) < 3 * math.hypot(sa, sb), (name, a, sa, b, sb)
     assert mean_sem([c[0] for c in crowd])[0] > 0.03          # it does drift (m/s)
+
+
+def test_collective_compare_runs_the_2d_twin_from_the_same_start(tmp_path, capsys):
+    from calibration.cli import main
+    from rods_common.h5md import Trajectory
+    path = str(tmp_path / "crowd.h5")
+    run_crowd(path, CrowdConfig(gamma=2.0, n_rods=20, radius_d=8.0, duration_s=1.0, seed=1))
+    keep = tmp_path / "twins"
+    keep.mkdir()
+    assert main(["collective-compare", path, "--json", "--keep", str(keep)]) == 0
+    out = json.loads(capsys.readouterr().out)
+    for key in ("wall_fraction", "Q", "centre_population", "mean_speed", "gather_time", "fluctuation_slope"):
+        assert set(out[key]) == {"3d", "3d_err", "2d", "2d_err", "z"}
+    assert out["wall_fraction"]["3d"] is not None and out["wall_fraction"]["2d"] is not None
+    assert len(out["wall_fraction_against_time"]["3d"]) == 12
+    with Trajectory(path) as a, Trajectory(str(keep / "twin_0.h5")) as b:
+        np.testing.assert_allclose(b.values("position")[0], a.values("position")[0])
+        np.testing.assert_allclose(b.values("angle")[0], a.values("angle")[0])
+        assert b.config["calibration"]["gamma"] == 2.0 and b.frames == a.frames
+    assert main(["collective-compare", str(tmp_path / "none.h5")]) == 2
