@@ -132,3 +132,62 @@ def compare(paths_3d, calibration=None, noise: str = "all", overrides=None, from
                       for k in ("standing_fraction", "standing_fraction_wall_band", "climbed_fraction",
                                 "climbed_fraction_wall_band") if any(t[k] is not None for t in tilted)}
     return jsonable(out)
+
+
+def figures(path_3d: str, path_2d: str, outdir: str, time_s: float | None = None) -> dict:
+    """Two PNGs in ``outdir``: the top views of the 3D crowd and its 2D twin side by side at
+    ``time_s`` (default the last frame; heavy ends dark, 3D rods standing or resting on others
+    ringed in red) and rho(r/R) of both over the second half; returns {name: path}."""
+    import h5py
+    from matplotlib.figure import Figure
+    from bouncing3d.crowd import CLIMBED_D, STANDING_RAD
+    from reduced2d.analysis import RadialDensity
+    from reduced2d.figures import draw_rods
+    frames = {}
+    for name, path in (("3D", path_3d), ("2D", path_2d)):
+        with Trajectory(path) as traj:
+            t = np.asarray(traj.times)
+            k = len(t) - 1 if time_s is None else int(np.argmin(np.abs(t - time_s / _t0_s(path_3d))))
+            frames[name] = (traj.values("position")[k], traj.values("angle")[k], traj.model, t[k],
+                            traj.values("position")[len(t) // 2:], traj.values("angle")[len(t) // 2:])
+    k3 = int(np.argmin(np.abs(_times(path_3d) - frames["3D"][3])))
+    with h5py.File(path_3d, "r") as f:
+        tilt, lift = f["crowd3d/tilt_rad"][k3], f["crowd3d/lift_m"][k3]
+    raised = (tilt > STANDING_RAD) | (lift > CLIMBED_D * _rod_diameter(path_3d))
+    fig = Figure(figsize=(10, 5), layout="constrained")
+    for ax, name in zip(fig.subplots(1, 2), ("3D", "2D")):
+        pos, th, model, t, _, _ = frames[name]
+        draw_rods(ax, pos, th, model["radius"], model["aspect_ratio"])
+        if name == "3D" and raised.any():
+            ax.scatter(pos[raised, 0], pos[raised, 1], s=40, facecolors="none", edgecolors="red", zorder=5)
+        ax.set_title(f"{name}: N = {model['n_rods']}, t = {t * _t0_s(path_3d):.1f} s")
+    os.makedirs(outdir, exist_ok=True)
+    out = {"snapshots": os.path.join(outdir, "crowd_snapshots.png"), "rho": os.path.join(outdir, "crowd_rho.png")}
+    fig.savefig(out["snapshots"], dpi=150)
+    fig = Figure(figsize=(5, 3.5), layout="constrained")
+    ax = fig.add_subplot()
+    for name in ("3D", "2D"):
+        _, _, model, _, pos, th = frames[name]
+        rho = RadialDensity().compute(pos, th, model["radius"], model["aspect_ratio"])
+        ax.plot(rho.centres, rho.rho, "o-" if name == "3D" else "s--", label=name, ms=3)
+    ax.set_xlabel("r/R")
+    ax.set_ylabel(r"area fraction $\rho$")
+    ax.legend()
+    fig.savefig(out["rho"], dpi=150)
+    return out
+
+
+def _t0_s(path_3d: str) -> float:
+    with Trajectory(path_3d) as traj:
+        conf = traj.config
+    return conf["crowd3d"]["settings"]["time_step_s"] / conf["run"]["dt"]
+
+
+def _times(path: str):
+    with Trajectory(path) as traj:
+        return np.asarray(traj.times)
+
+
+def _rod_diameter(path_3d: str) -> float:
+    with Trajectory(path_3d) as traj:
+        return float(traj.config["crowd3d"]["rod"]["diameter_m"])
