@@ -140,3 +140,20 @@ def test_axis_velocity_autocorrelation_of_known_tracks():
     assert np.all(np.abs(acf["along"]) < 0.05)
     with pytest.raises(ValueError, match="lags_s"):
         stats.axis_velocity_autocorrelation(t, com, quat, [2000.0])
+
+
+def test_random_phase_spread_has_its_two_analytic_limits():
+    """Impacts at random moments arrive at phase phi at the rate u + A w cos(phi) (where
+    positive): for u >> A w the spread is 1 - A w / (2 u); for u << A w only the half cycle of
+    the approaching plate counts, rate ~ cos(phi), spread 1 - pi/4."""
+    from bouncing3d.stats import random_phase_spread
+    from bouncing3d.constants import G_M_S2
+    f, gamma = 75.0, 3.0
+    a_w = gamma * G_M_S2 / (2 * np.pi * f)
+    fast = 2 * 5.0 * a_w / G_M_S2                     # flights whose fall speed is 5 A w
+    assert random_phase_spread([fast] * 10, gamma, f) == pytest.approx(1 - 1 / (2 * 5.0), abs=1e-6)
+    assert random_phase_spread([1e-6] * 10, gamma, f) == pytest.approx(1 - np.pi / 4, abs=1e-3)
+    # between the limits it lies between them, and more flights of either kind move it their way
+    mixed = random_phase_spread([fast, 1e-6], gamma, f)
+    assert 1 - np.pi / 4 < mixed < 1 - 1 / 10
+    assert np.isnan(random_phase_spread([], gamma, f))
