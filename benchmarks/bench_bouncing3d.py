@@ -5,7 +5,9 @@ runs of worlds of ``--rods`` rods at Gamma = ``--gamma`` for ``--duration``
 simulated seconds.  Rods in one world never interact (tested bit for bit in
 tests/test_bouncing3d_engine.py), so several rods per world only amortise
 the per-step Python overhead.  all_cores runs one world per core in separate
-processes at the same time.
+processes at the same time.  With ``--crowd N`` (N > 0) it also times a crowd of N colliding
+rods at Gamma = ``--gamma`` in a container at the area fraction of the paper's N = 500 in R_S
+(``rods-bounce collective``; R = 34.2 d sqrt(N / 500)), on one core and one crowd per core.
 """
 from __future__ import annotations
 
@@ -28,12 +30,27 @@ def one_world(args) -> float:
     return time.perf_counter() - t0
 
 
+def one_crowd(args) -> float:
+    import math
+    import tempfile
+    from bouncing3d.crowd import CrowdConfig, run_crowd
+    gamma, duration, n, seed = args
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        run_crowd(os.path.join(tmp, "crowd.h5"), CrowdConfig(gamma=gamma, n_rods=n, duration_s=duration, seed=seed,
+                                                            radius_d=34.2 * math.sqrt(n / 500.0), segment_s=duration),
+                  progress=lambda s: None)
+        return time.perf_counter() - t0
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--gamma", type=float, default=3.0)
     p.add_argument("--duration", type=float, default=5.0)
     p.add_argument("--rods", type=int, default=8)
     p.add_argument("--repeats", type=int, default=3)
+    p.add_argument("--crowd", type=int, default=100, help="rods of the crowd world (0: none)")
+    p.add_argument("--crowd-duration", type=float, default=1.0, help="simulated seconds of each crowd run")
     a = p.parse_args(argv)
     if a.repeats < 3:
         p.error("--repeats must be >= 3")
@@ -48,7 +65,19 @@ def main(argv=None):
             t0 = time.perf_counter()
             list(ex.map(one_world, [(a.gamma, a.duration, a.rods, k * a.rods) for k in range(cores)]))
             multi.append(cores * rod_s / (time.perf_counter() - t0))
-    print(json.dumps({
+    crowd = {}
+    if a.crowd > 0:
+        rod_s = a.crowd * a.crowd_duration
+        one = [rod_s / one_crowd((a.gamma, a.crowd_duration, a.crowd, k)) for k in range(a.repeats)]
+        every = []
+        with ProcessPoolExecutor(cores, mp_context=mp.get_context("spawn")) as ex:
+            for k in range(a.repeats):
+                t0 = time.perf_counter()
+                list(ex.map(one_crowd, [(a.gamma, a.crowd_duration, a.crowd, 100 * k + c) for c in range(cores)]))
+                every.append(cores * rod_s / (time.perf_counter() - t0))
+        crowd = {"crowd_rods": a.crowd, "crowd_rod_seconds_per_wall_second_1core": statistics.median(one),
+                 "crowd_rod_seconds_per_wall_second_all_cores": statistics.median(every)}
+    print(json.dumps({**crowd,
         "rod_seconds_per_wall_second_1core": statistics.median(single),
         "rod_seconds_per_wall_second_all_cores": statistics.median(multi),
         "rod_seconds_per_wall_second_1core_one_rod_per_world": statistics.median(single_rod),
