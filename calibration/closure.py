@@ -23,6 +23,22 @@ SPREAD_P = (6, 33)              # indices into QUANTILES of p = 0.1625 and 0.837
 SAMPLE_STEPS = 10               # 2D steps between samples (0.02 t0 at dt = 2e-3: 0.1 % of 0.05 s)
 
 
+#: the row entries the closure depends on (the drive and noise channels, and the 3D quantiles)
+CLOSURE_KEYS = ("aspect_ratio", "gamma", "F", "V", "gamma_friction", "tau_noise", "perpendicular_variance",
+                "perpendicular_friction", "torque_variance", "rotational_friction", "heading_jump_rate",
+                "quantiles_3d")
+
+
+def fingerprint(rows) -> str:
+    """sha256 of the closure-relevant entries (CLOSURE_KEYS) of calibration rows: a stored
+    closure belongs to a table whose rows have this fingerprint."""
+    import hashlib
+    import json
+    chosen = sorted(({k: r.get(k) for k in CLOSURE_KEYS} for r in rows),
+                    key=lambda r: (r["aspect_ratio"], r["gamma"]))
+    return hashlib.sha256(json.dumps(chosen, sort_keys=True).encode()).hexdigest()
+
+
 def spread(q) -> float:
     """Robust standard deviation of a distribution from its QUANTILES (see module doc)."""
     lo, hi = SPREAD_P

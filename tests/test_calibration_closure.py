@@ -19,8 +19,10 @@ from reduced2d import drive_table
 # (docs/calibration.md, "Closure"); within MARGIN of the bound a point is not asserted
 # either way (a last-digit change of the arithmetic could move it across)
 MEASURED = json.loads((Path(__file__).parent / "data" / "closure_shipped.json").read_text())
-KNOWN_MISSES = {(p["aspect_ratio"], p["gamma"], p["tau"], p["channel"])
+KNOWN_MISSES = {(p["aspect_ratio"], p["gamma"], p["tau"], p["channel"]): p["relative"]
                 for p in MEASURED["points"] if p["relative"] > MAX_RELATIVE_W1}
+#: a known miss may not grow beyond this factor of its stored value
+MISS_GROWTH = 1.1
 MARGIN = 0.02
 
 QUICK = [(2.0, 2.0), (2.0, 4.0)]
@@ -33,6 +35,8 @@ def _check(aspect, gamma, n_rods, duration):
     for c in closure(row, n_rods=n_rods, duration=duration):
         key = (aspect, gamma, round(c["tau"], 1), c["channel"])
         known = key in KNOWN_MISSES
+        if known and c["relative"] > MISS_GROWTH * KNOWN_MISSES[key]:
+            bad.append((key, round(c["relative"], 3), f"miss grew beyond {MISS_GROWTH} x {KNOWN_MISSES[key]:.3f}"))
         if abs(c["relative"] - MAX_RELATIVE_W1) < MARGIN:
             continue
         if (c["relative"] <= MAX_RELATIVE_W1) == known:
@@ -57,7 +61,10 @@ def test_free_2d_rods_close_on_the_3d_rod_at_every_calibrated_point():
 
 
 def test_the_measured_closure_is_of_the_shipped_calibration():
+    from calibration.closure import fingerprint
     table = drive_table.DriveTable(drive_table.read())
+    assert MEASURED["calibration_fingerprint"] == fingerprint(table.rows), \
+        "the shipped calibration changed: remake tests/data/closure_shipped.json (rods-calibrate closure --json)"
     assert MEASURED["bound"] == MAX_RELATIVE_W1
     assert len(MEASURED["points"]) == 9 * len(table.rows)
 
