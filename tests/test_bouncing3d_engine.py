@@ -128,3 +128,33 @@ def test_a_rod_at_the_edge_of_the_plate_is_an_error():
                     settings=EngineSettings(plate_half_width_m=0.5))
     with pytest.raises(RuntimeError, match="plate_half_width_m"):
         simulate(cfg)
+
+
+def test_a_tilted_spinning_landing_takes_the_restitution_of_its_rim_speed():
+    """The production rod (one convex cylinder) dropped tilted and spinning: at the step it
+    first touches, the rod carries e(v) of the contact law at the approach speed of its lowest
+    rim point in the step before (v_z + (omega x (p - com))_z), not that of its centre of mass."""
+    from bouncing3d.bullet import EngineSettings, PlateWorld
+    from bouncing3d.observers import SpeedDependentRestitution
+    from bouncing3d.rod import Rod
+    from bouncing3d.run import initial_pose
+    rod = Rod()
+    centre, quat = initial_pose(rod, 0.3, 0.15, 0.0, 0.0)
+    centre = centre + np.array([0.0, 0.0, 1.5e-3])
+    with PlateWorld(rod, [(centre, quat)], 0.0, 75.0, EngineSettings()) as world:
+        world.set_velocity(0, [0.0, 0.0, -0.05], [0.0, 40.0, 5.0])     # spinning about a horizontal axis
+        law = SpeedDependentRestitution(world, rod)
+        rim_speed = com_speed = None
+        for _ in range(4000):
+            (_, _, _), vz_rim, _ = law.lowest_point(0)
+            com_vz = world.velocity(0)[0][2]
+            law.before_step()
+            world.step()
+            if world.contacts():
+                rim_speed, com_speed = -vz_rim, -com_vz
+                break
+        carried = world.dynamics_info(0)["restitution"]
+    assert rim_speed is not None, "the rod never landed"
+    assert abs(rim_speed - com_speed) > 0.02            # the spin makes the rim land faster or slower
+    assert carried == pytest.approx(rod.restitution_at(rim_speed), abs=1e-3)
+    assert abs(carried - rod.restitution_at(com_speed)) > 2e-3
