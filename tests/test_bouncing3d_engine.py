@@ -6,7 +6,7 @@ import pytest
 from bouncing3d.bullet import EngineSettings, PlateWorld, plate_gravity_m_s2, G_M_S2
 from bouncing3d.rod import Rod
 from bouncing3d.geometry import end_heights
-from bouncing3d.run import RunConfig, simulate, drop_test, heading_quaternion, initial_pose
+from bouncing3d.run import RunConfig, simulate, drop_test, initial_pose
 
 
 @pytest.mark.parametrize("scale", [1.0, 100.0])

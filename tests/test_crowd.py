@@ -12,7 +12,6 @@ import time
 
 import h5py
 import numpy as np
-import pytest
 
 from bouncing3d.bullet import PlateWorld
 from bouncing3d.collision import ROD_ROD_FRICTION

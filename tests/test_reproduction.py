@@ -1,7 +1,6 @@
 """The one-command reproduction: its claim criteria on known numbers, and the whole pipeline on
 a tiny plan (every step, the report, claims.json, resuming, refusing another plan's folder)."""
 import json
-import math
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
@@ -164,16 +163,18 @@ def test_block_error_is_the_spread_of_block_values_and_none_with_a_gap():
 
 
 def test_the_committed_full_results_have_the_current_schema():
-    """docs/results/full/claims.json: the claims the code makes now, with every key."""
+    """docs/results/full/claims.json: every claim of the criteria file, in its order, with the
+    criteria file's words and the keys the code writes."""
     from pathlib import Path
     stored = json.loads((Path(__file__).resolve().parents[1] / "docs" / "results" / "full" / "claims.json").read_text())
-    now = _all_claims()
-    assert [c["claim"] for c in stored] == [c["claim"] for c in now]
-    for old, new in zip(stored, now):
-        assert set(old) == set(new)
-        assert old["quote"] == new["quote"] and old["criterion"].split(" (measured")[0] == \
-            new["criterion"].split(" (measured")[0]
-        assert old["holds"] in (True, False, None)
+    assert [c["id"] for c in stored] == [spec["id"] for spec in claims.CRITERIA["claim"]]
+    for c in stored:
+        spec = claims.SPECS[c["id"]]
+        assert (c["quote"], c["criterion"], c["claim"]) == (spec["quote"], spec["criterion"], spec["claim"])
+        assert set(c) >= {"conditions", "measured", "uncertainty", "statistic_halves", "holds", "undecided", "runs"}
+        assert (c["holds"] is None) == (c["undecided"] is not None)
+        if spec.get("reference"):
+            assert "reference" in c and "reference_error" in c
 
 
 def test_the_committed_full_results_quote_the_paper():

@@ -2,7 +2,6 @@
 (the frictionless one: a rod sliding along it keeps its speed; the default, frictional one:
 it does not), and both commands."""
 import json
-import math
 import subprocess
 import sys
 
