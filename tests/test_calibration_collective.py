@@ -57,7 +57,7 @@ def test_the_aspect_ratio_picks_its_own_calibrated_rod(tmp_path, capsys):
     out = tmp_path / "run.h5"
     assert main(["run", "--gamma", "3", "--aspect", "4", "--out", str(out)] + TINY) == 0
     assert _model(out)["model"]["drive_mean"] == pytest.approx(t.row(3.0, 4.0)["F"], rel=1e-12)
-    lo, hi = t.aspect_ratios[0], t.aspect_ratios[-1]
+    hi = t.aspect_ratios[-1]
     assert main(["run", "--gamma", "3", "--aspect", str(hi + 1), "--out", str(tmp_path / "x.h5")] + TINY) == 2
     err = capsys.readouterr().err.strip()
     assert "outside the calibrated aspect ratios" in err and "--extrapolate" in err and "\n" not in err
