@@ -119,12 +119,12 @@ def stat(results, run, key):
 
 
 def judge(value, error, sense, threshold, k=None):
-    """pass, fail, within_error or missing for one statistic (error None: on its value)."""
+    """pass, fail, within_error or missing for one statistic (error None or 0: on its value)."""
     k = RULES["beyond_error"] if k is None else k
     if value is None:
         return "missing"
     margin = value - threshold if sense == "above" else threshold - value
-    if error is None:
+    if not error:                        # no error (or an exact count): decided on the value
         return "pass" if margin > 0 else "fail"
     if margin > k * error:
         return "pass"

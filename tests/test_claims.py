@@ -33,7 +33,8 @@ def test_the_rules_of_the_file_are_the_constants_of_the_measure():
 @pytest.mark.parametrize("value, error, sense, verdict", [
     (3.0, 0.4, "above", "pass"), (3.0, 0.6, "above", "within_error"), (1.0, 0.4, "above", "fail"),
     (1.0, 0.4, "below", "pass"), (2.7, 0.3, "below", "fail"), (2.5, 0.3, "below", "within_error"), (2.1, None, "above", "pass"),
-    (1.9, None, "above", "fail"), (None, 0.1, "above", "missing")])
+    (1.9, None, "above", "fail"), (None, 0.1, "above", "missing"), (2.0, 0.0, "above", "fail"),
+    (2.5, 0.0, "above", "pass")])
 def test_judge_is_two_errors_either_side_of_the_threshold(value, error, sense, verdict):
     assert claims.judge(value, error, sense, 2.0) == verdict
 
