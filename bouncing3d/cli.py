@@ -62,6 +62,14 @@ def _check_counts(a) -> None:
             check_output(path, f"--{flag}", folder=(flag == "outdir"))
 
 
+def _summary_command(sub, name: str, text: str, func) -> None:
+    """A subcommand that reads one file and prints its statistics (as JSON with --json)."""
+    p = sub.add_parser(name, help=text)
+    p.add_argument("file", help="the file to summarise")
+    p.add_argument("--json", action="store_true", help="print results as JSON on stdout")
+    p.set_defaults(func=func)
+
+
 def _add_batch_options(p):
     """The output and executor options of the commands that run many worlds."""
     p.add_argument("--out", required=True)
@@ -392,10 +400,8 @@ def build_parser() -> argparse.ArgumentParser:
     _add_model_options(w)
     w.set_defaults(func=cmd_wall)
 
-    ws = sub.add_parser("wall-summary", help="stay statistics per (Gamma, aspect ratio, angle) of a wall file")
-    ws.add_argument("file")
-    ws.add_argument("--json", action="store_true")
-    ws.set_defaults(func=cmd_wall_summary)
+    _summary_command(sub, "wall-summary", "stay statistics per (Gamma, aspect ratio, angle) of a wall file",
+                     cmd_wall_summary)
 
     co = sub.add_parser("collide", help="pairs of rods drifting into each other at given approach "
                                         "angles -> HDF5 + collision statistics")
@@ -415,11 +421,8 @@ def build_parser() -> argparse.ArgumentParser:
     _add_model_options(co)
     co.set_defaults(func=cmd_collide)
 
-    cs = sub.add_parser("collide-summary", help="collision statistics per (Gamma, approach angle) of a "
-                                                "collision file, and against the measured approach angle")
-    cs.add_argument("file")
-    cs.add_argument("--json", action="store_true")
-    cs.set_defaults(func=cmd_collide_summary)
+    _summary_command(sub, "collide-summary", "collision statistics per (Gamma, approach angle) of a collision "
+                                             "file, and against the measured approach angle", cmd_collide_summary)
 
     cr = sub.add_parser("collective", help="N colliding rods in a circular container at one Gamma -> an H5MD "
                                            "file of the projected motion with the 3D tracks beside it, per seed")
@@ -439,10 +442,8 @@ def build_parser() -> argparse.ArgumentParser:
     _add_model_options(cr)
     cr.set_defaults(func=cmd_collective)
 
-    css = sub.add_parser("collective-summary", help="standing and climbing rods of a 3D crowd file")
-    css.add_argument("file")
-    css.add_argument("--json", action="store_true")
-    css.set_defaults(func=cmd_collective_summary)
+    _summary_command(sub, "collective-summary", "standing and climbing rods of a 3D crowd file",
+                     cmd_collective_summary)
 
     c = sub.add_parser("convergence", help="rerun with half the time step and tighter settings")
     c.add_argument("--gamma", type=float, required=True)
