@@ -92,13 +92,19 @@ def _halves(c):
     return "n/a" if not h else " / ".join(_fmt(x["value"]) for x in h)
 
 
+def _cell(text):
+    """Text for a Markdown table cell (a | would end the cell)."""
+    return str(text).replace("|", "&#124;")
+
+
 def _claims_table(claims):
     lines = ["| claim | source | criterion | deciding statistic | measured | ± | halves | reference | verdict "
              "| previous criterion: measured, holds |", "|---|---|---|---|---|---|---|---|---|---|"]
     for c in claims:
         first = (f"{_fmt(c['measured_v1'])}, {_fmt(c['holds_v1'])}" if "criterion_v1" in c else "unchanged")
         ref = (f"{_fmt(c['reference'])} ± {_fmt(c.get('reference_error'), 2)}" if "reference" in c else "")
-        lines.append(f"| {c['claim']} | {c['source']} | {c['criterion']} | {c['statistic']} | {_fmt(c['measured'])} "
+        lines.append(f"| {_cell(c['claim'])} | {c['source']} | {_cell(c['criterion'])} | {_cell(c['statistic'])} "
+                     f"| {_fmt(c['measured'])} "
                      f"| {_fmt(c['uncertainty'], 2)} | {_halves(c)} | {ref} | {_verdict(c)} | {first} |")
     return lines
 
