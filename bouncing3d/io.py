@@ -29,6 +29,7 @@ import time
 import h5py
 import numpy as np
 
+from rods_common.files import refuse_existing
 from rods_common.versions import versions as common_versions
 
 SCHEMA, SCHEMA_VERSION = "polarrods.bouncing3d", 1
@@ -50,8 +51,7 @@ def run_name(gamma: float, seed: int) -> str:
 def create(path: str, kind: str, config: dict, overwrite: bool = False) -> None:
     """Create an empty file with the header; refuses to replace an existing
     file unless ``overwrite``."""
-    if os.path.exists(path) and not overwrite:
-        raise FileExistsError(f"output {path} exists; pass --overwrite to replace it")
+    refuse_existing(path, overwrite)
     with h5py.File(path, "w") as f:
         f.attrs["schema"] = SCHEMA
         f.attrs["schema_version"] = SCHEMA_VERSION

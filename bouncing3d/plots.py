@@ -8,6 +8,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from rods_common.files import refuse_existing  # noqa: E402
 
 from .bullet import G_M_S2  # noqa: E402
 from .stats import displacement_pdfs, summarize  # noqa: E402
@@ -16,8 +17,7 @@ TAUS_S = (0.1, 0.2, 0.5, 1.0)
 
 
 def _save(fig, path, overwrite):
-    if os.path.exists(path) and not overwrite:
-        raise FileExistsError(f"output {path} exists; pass --overwrite to replace it")
+    refuse_existing(path, overwrite)
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return path

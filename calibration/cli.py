@@ -17,6 +17,8 @@ import os
 import shlex
 import sys
 
+from rods_common.files import refuse_existing
+
 FIT_FREE = ("F", "V", "gamma_friction", "tau_noise")
 
 
@@ -197,8 +199,7 @@ def cmd_run(a):
     check_output(a.out, "--out")
     free = tuple(x.strip() for x in a.free.split(",") if x.strip())
     taus_s = tuple(_floats(a.taus, "taus"))
-    if os.path.exists(a.out) and not a.overwrite:
-        raise FileExistsError(f"output {a.out} exists; pass --overwrite to replace it")
+    refuse_existing(a.out, a.overwrite)
     settings = {"taus_s": taus_s, "free": free, "gamma_friction": a.gamma_friction,
                 "tau_noise": a.tau_noise, "n_boot": a.bootstrap, "seed": a.seed}
     from . import fit

@@ -4,6 +4,7 @@ from __future__ import annotations
 import os
 
 import numpy as np
+from rods_common.files import refuse_existing
 
 from . import model
 
@@ -78,6 +79,5 @@ def all_figures(data: dict, outdir: str, overwrite: bool = False) -> list:
     os.makedirs(outdir, exist_ok=True)
     paths = [os.path.join(outdir, n) for n in ("calibration_drive.png", "calibration_pdfs.png")]
     for p in paths:
-        if os.path.exists(p) and not overwrite:
-            raise FileExistsError(f"output {p} exists; pass --overwrite to replace it")
+        refuse_existing(p, overwrite)
     return [drive_vs_gamma(data, paths[0]), pdfs(data, paths[1])]

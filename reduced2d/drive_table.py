@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rods_common.files import write_text
+from rods_common.files import refuse_existing, write_text
 
 from .shape import PAPER_T0_S
 
@@ -127,8 +127,7 @@ def read(path=None) -> dict:
 def write(path, data: dict, overwrite: bool = False) -> None:
     """Validate and write ``data`` atomically; refuses to replace a file unless ``overwrite``."""
     path = Path(path)
-    if path.exists() and not overwrite:
-        raise FileExistsError(f"output {path} exists; pass --overwrite to replace it")
+    refuse_existing(path, overwrite)
     validate(data, str(path))
     write_text(path, json.dumps(data, separators=(",", ":"), allow_nan=False) + "\n")
 

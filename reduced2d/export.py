@@ -11,11 +11,10 @@ thin rectangle of half-length (l - d)/2 rounded by d/2: OVITO rejects polygons o
 """
 from __future__ import annotations
 
-import os
 
 import numpy as np
 
-from rods_common.files import atomic_path
+from rods_common.files import atomic_path, refuse_existing
 
 from . import trajectory
 from .params import ParameterError
@@ -50,8 +49,7 @@ def write_gsd(path, out, every: int = 1, overwrite: bool = False) -> int:
     import gsd.hoomd
     if every < 1:
         raise ParameterError(f"--every must be >= 1 (got {every})")
-    if os.path.exists(out) and not overwrite:
-        raise FileExistsError(f"{out} exists; pass --overwrite to replace it")
+    refuse_existing(out, overwrite)
     with trajectory.Trajectory(path) as traj, atomic_path(out) as tmp:
         model, steps = traj.model, traj.steps
         frames = range(0, traj.frames, every)

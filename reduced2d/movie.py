@@ -16,6 +16,7 @@ import matplotlib
 from matplotlib.animation import AbstractMovieWriter, FFMpegWriter
 from PIL import Image
 from tqdm import tqdm
+from rods_common.files import refuse_existing
 
 from . import trajectory
 from .figures import STYLE, rods_figure, run_title
@@ -97,8 +98,7 @@ def write_movie(trajectory_path, out_path, every=1, fps=20, dpi=100, progress=Tr
     ``out_path`` exists and not ``overwrite``.
     """
     check_movie_options(out_path, every, fps, dpi)
-    if os.path.exists(out_path) and not overwrite:
-        raise FileExistsError(f"{out_path} exists; pass --overwrite to replace it")
+    refuse_existing(out_path, overwrite)
     writer, rc = movie_writer(out_path, fps)
     tmp = partial_path(out_path)
     try:

@@ -8,6 +8,7 @@ import time
 
 import numpy as np
 from tqdm import tqdm
+from rods_common.files import refuse_existing
 
 from . import checkpoint, trajectory
 from .params import ModelParams, ParameterError, RunParams
@@ -92,8 +93,7 @@ def start(model: ModelParams, run: RunParams, config: dict, path, overwrite=Fals
     ckpt_path = checkpoint.path_for(path)
     if not overwrite:
         for p in (path, ckpt_path):
-            if os.path.exists(p):
-                raise FileExistsError(f"{p} exists; pass --overwrite to replace it")
+            refuse_existing(p)
     sim = Simulation(model, run, initial_state(model, run.seed, placement))
     end_step = run.steps("t_end", run.t_end)
     with trajectory.Trajectory.create(path, model.n_rods, config, run.dt) as traj:
