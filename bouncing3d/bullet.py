@@ -26,7 +26,7 @@ pb = quiet_import("pybullet")      # its C library prints a build-time banner on
 
 from .rod import Rod
 
-from .constants import G_M_S2
+from rods_common.constants import G_M_S2
 
 
 WALL_HEIGHT_M = 0.02        # the wall of PlateWorld: 4 rod diameters tall,

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .constants import G_M_S2
+from rods_common.constants import G_M_S2
 from .geometry import heading, horizontal_axis, rod_axis
 
 RMS_TAU_S = 0.1        # interval of the rms speed

@@ -8,6 +8,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from rods_common.constants import G_M_S2
+
 # exponents of (length, mass, time) of every quantity the calibration converts
 DIMENSIONS = {
     "length": (1, 0, 0),             # d <-> m
@@ -35,7 +37,7 @@ class ReducedUnits:
 
     length_m: float = 4.76e-3
     mass_kg: float = 2.20e-4
-    g_m_s2: float = 9.81
+    g_m_s2: float = G_M_S2
 
     def __post_init__(self):
         for name in ("length_m", "mass_kg", "g_m_s2"):

@@ -4,10 +4,12 @@ Also the paper rod's units: lengths in its diameter d = 4.76 mm, times in t0 = s
 """
 import math
 
+from rods_common.constants import G_M_S2
+
 #: Diameter of the paper's rod (m): the unit of length of the 2D model.
 PAPER_DIAMETER_M = 4.76e-3
 #: t0 = sqrt(d / g) of the paper's rod (s): the unit of time of the 2D model.
-PAPER_T0_S = math.sqrt(PAPER_DIAMETER_M / 9.81)
+PAPER_T0_S = math.sqrt(PAPER_DIAMETER_M / G_M_S2)
 
 
 def rod_area(aspect_ratio):

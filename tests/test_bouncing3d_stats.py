@@ -147,7 +147,7 @@ def test_random_phase_spread_has_its_two_analytic_limits():
     positive): for u >> A w the spread is 1 - A w / (2 u); for u << A w only the half cycle of
     the approaching plate counts, rate ~ cos(phi), spread 1 - pi/4."""
     from bouncing3d.stats import random_phase_spread
-    from bouncing3d.constants import G_M_S2
+    from rods_common.constants import G_M_S2
     f, gamma = 75.0, 3.0
     a_w = gamma * G_M_S2 / (2 * np.pi * f)
     fast = 2 * 5.0 * a_w / G_M_S2                     # flights whose fall speed is 5 A w
