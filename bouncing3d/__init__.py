@@ -3,10 +3,12 @@
 SI units at the interface.  Modules: rod (geometry, mass, inertia), bullet
 (all pybullet calls), geometry (quaternions, axis, heading, end heights), run
 (one world, drop test, side view), sweep (Gamma x seed on an Executor), stats
-(statistics from tracks), io (HDF5), plots, wall, scan, convergence, cli.
+(statistics from tracks), io (HDF5), plots, wall, collision, crowd (N colliding rods in a
+circular container), scan, convergence, cli.
 """
 from .rod import Rod
 from .bullet import EngineSettings
 from .run import RunConfig, simulate, drop_test
+from .crowd import CrowdConfig, run_crowd
 
-__all__ = ["Rod", "EngineSettings", "RunConfig", "simulate", "drop_test"]
+__all__ = ["Rod", "EngineSettings", "RunConfig", "simulate", "drop_test", "CrowdConfig", "run_crowd"]
