@@ -83,14 +83,15 @@ def test_a_crowd_killed_and_resumed_is_bit_identical_to_one_not_interrupted(tmp_
     whole, cut = str(tmp_path / "whole.h5"), str(tmp_path / "cut.h5")
     subprocess.run([sys.executable, "-c", _KILLED, whole], check=True)
     proc = subprocess.Popen([sys.executable, "-c", _KILLED, cut])
-    deadline = time.time() + 120
-    while time.time() < deadline:
-        if os.path.exists(cut + ".checkpoint") and proc.poll() is None:
+    import pickle
+    deadline, frames = time.time() + 120, 0
+    while time.time() < deadline and proc.poll() is None and frames < 4:
+        try:
             with open(cut + ".checkpoint", "rb") as fh:
-                if len(fh.read()) and os.path.getmtime(cut + ".checkpoint") > os.path.getmtime(cut) - 5:
-                    time.sleep(0.3)
-                    break
-        time.sleep(0.05)
+                frames = pickle.load(fh)["frames"]
+        except (OSError, EOFError, pickle.UnpicklingError):
+            pass
+        time.sleep(0.01)
     killed = proc.poll() is None
     proc.send_signal(signal.SIGKILL)
     proc.wait()
@@ -98,7 +99,7 @@ def test_a_crowd_killed_and_resumed_is_bit_identical_to_one_not_interrupted(tmp_
     with h5py.File(whole) as a, h5py.File(cut) as b:
         for name in ("crowd3d/com_m", "crowd3d/quat", "particles/rods/position/value", "particles/rods/angle/value"):
             assert np.array_equal(a[name][:], b[name][:]), name
-    assert killed, "the run ended before it could be killed: the test proved nothing"
+    assert killed and 4 <= frames < 16, ("the run was not killed midway: the test proved nothing", frames)
 
 
 def _heading_order(path):
