@@ -108,9 +108,10 @@ def _claims(folder):
                 for c in json.load(f)]
 
 
-def test_reproduction_killed_mid_plan_reruns_to_the_same_claims(tmp_path, plan_file):
+def test_reproduction_killed_mid_plan_reruns_to_the_same_claims(tmp_path, plan_file, tiny_reproduction):
+    """Killed at random moments and run again, the tiny plan ends with the claims of the run that
+    was never interrupted (the session's, made in one process)."""
     args = ["reproduction", "--plan", str(plan_file), "--workers", "2", "--no-progress", "--out"]
-    _finish([*args, "ref"], tmp_path)
     rng = np.random.default_rng(3)
     kills = 0
     for _ in range(4):
@@ -122,7 +123,7 @@ def test_reproduction_killed_mid_plan_reruns_to_the_same_claims(tmp_path, plan_f
         kills += 1
     assert kills >= 2, "the plan ended before two kills: test not exercised"
     _finish([*args, "cut"], tmp_path)
-    assert _claims(tmp_path / "cut") == _claims(tmp_path / "ref")
+    assert _claims(tmp_path / "cut") == _claims(tiny_reproduction[0])
 
 
 def _completed(path):

@@ -10,7 +10,6 @@ from reduced2d.params import ParameterError
 from reproduction import claims, pipeline, plan as plans
 from reproduction.cli import main
 
-from helpers import tiny_plan
 
 
 def test_every_quote_is_the_paper_s_own_words():
@@ -33,13 +32,8 @@ def _reference_text():
 
 
 @pytest.fixture(scope="module")
-def tiny(tmp_path_factory):
-    out = tmp_path_factory.mktemp("reproduce")
-    plan = tiny_plan()
-    pipeline.prepare(out, plan)
-    with ThreadPoolExecutor(1) as ex:      # one at a time: pybullet and numba in one process
-        found = pipeline.reproduce(out, plan, ex, ex, progress=False)
-    return out, plan, found
+def tiny(tiny_reproduction):
+    return tiny_reproduction
 
 
 def test_tiny_plan_runs_every_step_and_writes_report_and_claims(tiny):
