@@ -346,7 +346,7 @@ def wall_claims(results, references):
     f2, f3, f4 = (stat(results, f"gamma{g}_n500", "wall_fraction") for g in (2, 3, 4))
     less = _collective("less_aggregation_with_gamma", results, [f2 - f3, f3 - f4],
                        ["gamma2_n500", "gamma3_n500", "gamma4_n500"],
-                       wall_centre_ratio={g: results[f"gamma{g}_n500"]["wall_aggregation"] for g in (2, 3, 4)})
+                       wall_centre_ratio={f"gamma{g}": results[f"gamma{g}_n500"]["wall_aggregation"] for g in (2, 3, 4)})
     a, b = stat(results, "gamma4_n500", "wall_aggregation"), stat(results, "gamma2_n500", "wall_aggregation")
     old = (a.value is not None and b.value is not None and a.error is not None and b.error is not None
            and a.value + 2 * a.error < 2.0 and a.value - b.value + 2 * math.hypot(a.error, b.error) < 0)
