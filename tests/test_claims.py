@@ -158,6 +158,8 @@ def test_every_claim_has_its_statistic_halves_and_its_null_where_it_compares_wit
     assert found["aggregate_gamma2"]["measured"] == pytest.approx(1.0 / 0.06)
     assert found["aggregate_gamma2"]["reference"] == 0.06
     assert claims.verdict(list(found.values()))["counted"] == 25
+    import json
+    assert json.loads(json.dumps(list(found.values()))) == list(found.values())     # claims.json keeps them as they are
 
 
 def test_wall_claims_read_the_fraction_against_its_uniform_reference():
