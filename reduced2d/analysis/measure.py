@@ -170,7 +170,8 @@ def measure(positions, theta, times, radius, aspect_ratio, from_time=None, tau=N
     local order stop changing but not before ``earliest`` (t0); velocities over ``tau`` (t0;
     None: the paper's 5 s or a quarter of the window, so that each half holds whole
     displacements of the same lag) and ``short_tau``; boxes of side ``box`` (d). With
-    ``halves``, every scalar is also measured on each half of the window (same lags)."""
+    ``halves`` (the default) every scalar is also measured on each half of the window (same
+    lags) and the curves are returned; without, the scalars and the window alone."""
     times = np.asarray(times, float)
     wall_series = WallFraction().compute(positions, theta, radius, aspect_ratio).per_frame
     order_series = NearestNeighbourOrder().compute(positions, theta).per_frame
