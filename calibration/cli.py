@@ -338,7 +338,7 @@ def cmd_collective_compare(a):
     if a.json:
         print(json.dumps(out, indent=1, allow_nan=False, default=lambda v: None))
         return
-    print(f"N={out['n_rods']} R={out['radius_d']:g} d A_r={out['aspect_ratio']:g}, {out['seeds']} seed(s), "
+    print(f"N={out['n_rods']:g} R={out['radius_d']:g} d A_r={out['aspect_ratio']:.3g}, {out['seeds']:g} seed(s), "
           f"units d and t0 = {out['t0_s'] * 1e3:.1f} ms")
     for key in COMPARED:
         r = out[key]
