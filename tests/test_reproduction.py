@@ -53,11 +53,13 @@ def test_tiny_plan_runs_every_step_and_writes_report_and_claims(tiny):
     assert len(images) >= 12 and all((out / p).stat().st_size > 1000 for p in images)
     for run in plan["collective"]["runs"]:
         m = json.loads((out / "collective" / f"{run['name']}.json").read_text())
-        assert m["model"]["n_rods"] >= 1 and m["window"]["from_time"] >= 10.0 and m["seeds"] == 2
-        assert [w["from_time"] >= 10.0 for w in m["windows"]] == [True, True]
-        seeds = [json.loads((out / "collective" / f"{run['name']}_seed{k}.json").read_text()) for k in (1, 2)]
+        own = plans.run_seeds(plan, run)            # the plan's two, or a run's own (the independent rods: one)
+        assert own == ([1] if "independent" in run["roles"] else [1, 2])
+        assert m["model"]["n_rods"] >= 1 and m["window"]["from_time"] >= 10.0 and m["seeds"] == len(own)
+        assert [w["from_time"] >= 10.0 for w in m["windows"]] == [True] * len(own)
+        seeds = [json.loads((out / "collective" / f"{run['name']}_seed{k}.json").read_text()) for k in own]
         assert m["Q"]["value"] == pytest.approx(np.mean([x["Q"]["value"] for x in seeds]))
-        assert seeds[0]["configuration"]["run"]["seed"] == 1 and seeds[1]["configuration"]["run"]["seed"] == 2
+        assert [x["configuration"]["run"]["seed"] for x in seeds] == own
     main_cal = json.loads((out / "calibration.json").read_text())
     fixed = json.loads((out / "calibration_fixed_friction.json").read_text())
     assert fixed["fitted"] == ["F", "V"] and fixed["fixed"]["gamma_friction"] == 5.0
