@@ -271,13 +271,15 @@ def single_rod_claims(rows, half_rows):
                   [_steps(rows, half_rows, "v_parallel_mm_s", "v_parallel_sem_mm_s", from_15),
                    _steps(rows, half_rows, "v_rms_mm_s", "v_rms_sem_mm_s", from_15)],
                   ["single_rod/sweep.h5"], by_gamma=by_gamma)
-    sel = [r for r in rows if r["gamma"] >= 2.0 - 1e-9]
+    sel = [r for r in rows if r["gamma"] > 1.5 + 1e-9]          # the earlier criterion's Gammas
     slope, se = trend([r["gamma"] for r in sel], [r["v_parallel_mm_s"] for r in sel],
                       [r["v_parallel_sem_mm_s"] for r in sel]) if len(sel) > 1 else (float("nan"), float("nan"))
     srms, serms = trend([r["gamma"] for r in sel], [r["v_rms_mm_s"] for r in sel],
                         [r["v_rms_sem_mm_s"] for r in sel]) if len(sel) > 1 else (float("nan"), float("nan"))
-    changed(speed, "weighted slopes of the drift and of the rms speed against Gamma over Gamma > 1.5 "
-                   "positive beyond error", slope, bool(slope - 2 * se > 0 and srms - 2 * serms > 0),
+    positive = all(r["v_parallel_mm_s"] - 2 * r["v_parallel_sem_mm_s"] > 0 for r in sel)
+    changed(speed, "drift positive beyond error at every Gamma > 1.5, and the weighted slopes of the drift and of "
+                   "the rms speed against Gamma over those Gammas positive beyond error (measured: the drift's "
+                   "slope)", slope, bool(positive and slope - 2 * se > 0 and srms - 2 * serms > 0),
             "a fitted slope over all Gammas passes a drift that rises to Gamma = 3.25 and then falls; the "
             "paper's 'increase with Gamma' is checked at every step of the sweep")
 
@@ -297,6 +299,7 @@ def single_rod_claims(rows, half_rows):
         ratio = float(np.median([r["impact_phase_spread_camera"] / r["random_phase_spread_camera"] for r in s]))
         return (cycles if math.isfinite(cycles) else None, None), (ratio, None)
     whole, parts = impacts(rows), [impacts(h) for h in half_rows]
+    sel = [r for r in rows if r["gamma"] >= 2.0 - 1e-9]
     reference = [r["random_phase_spread_camera"] for r in sel]
     hits = entry("impacts_few_cycles_random_phase",
                  [Stat(*whole[0], tuple(p[0] for p in parts)), Stat(*whole[1], tuple(p[1] for p in parts))],
