@@ -249,11 +249,7 @@ def _h5md_config(config: CrowdConfig) -> dict:
             "run": {"seed": config.seed, "dt": config.settings.time_step_s / t0,
                     "output_interval": config.every * config.settings.time_step_s / t0,
                     "t_end": config.duration_s / t0},
-            "source": "bouncing3d collective", "crowd3d": _jsonable(config.to_dict())}
-
-
-def _jsonable(d):
-    return {k: _jsonable(v) if isinstance(v, dict) else v for k, v in d.items()}
+            "source": "bouncing3d collective", "crowd3d": config.to_dict()}
 
 
 def projected(config: CrowdConfig, frames: dict) -> dict:

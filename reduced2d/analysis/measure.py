@@ -225,10 +225,18 @@ def measure(positions, theta, times, radius, aspect_ratio, from_time=None, tau=N
         speed2 = np.nanmean(np.sum(field.velocity ** 2, axis=-1))
         return field.enstrophy * box ** 2 / speed2
 
+    nulls = {}
+
     def shuffled_mean(statistic, idx):
         """Mean of statistic(positions, velocities, angles) over SHUFFLES permutations of the
         velocities among the rods of each start frame in ``idx`` (a fixed stream: the same null
-        on every call)."""
+        on every call, so it is computed once per statistic and set of starts)."""
+        key = (statistic.__name__, np.asarray(idx).tobytes())
+        if key not in nulls:
+            nulls[key] = _shuffled(statistic, idx)
+        return nulls[key]
+
+    def _shuffled(statistic, idx):
         rng = np.random.default_rng(0)
         values = []
         for _ in range(SHUFFLES):
