@@ -357,17 +357,19 @@ class PlateWorld:
         s = self.s
         return (v[0] / s, v[1] / s, v[2] / s), w
 
+    def state_tuple(self, i: int):
+        """(centre of mass [m], quaternion (x, y, z, w), com velocity [m/s], angular velocity
+        [rad/s]) of rod i, each a plain tuple (one call for per-step code)."""
+        b, c, s = self.rods[i], self.cid, self.s
+        p, q = pb.getBasePositionAndOrientation(b, physicsClientId=c)
+        v, w = pb.getBaseVelocity(b, physicsClientId=c)
+        return (p[0] / s, p[1] / s, p[2] / s), q, (v[0] / s, v[1] / s, v[2] / s), w
+
     def set_restitution(self, i: int, restitution: float) -> None:
         """Set rod i's restitution (the pair value: the plate's is 1).  Bullet reads
         it into every contact point it updates in the next step."""
         pb.changeDynamics(self.rods[i], -1, restitution=float(restitution),
                           physicsClientId=self.cid)
-
-    def near_plate(self, i: int) -> bool:
-        """Whether rod i has any point in its contact manifold with the plate (touching
-        or within the contact breaking threshold)."""
-        return len(pb.getContactPoints(bodyA=self.rods[i], bodyB=self.plate,
-                                       physicsClientId=self.cid)) > 0
 
     def turn_about_vertical(self, i: int, angle_rad: float) -> None:
         """Turn rod i, its velocities and the wall (if any) by ``angle_rad`` about the
@@ -464,6 +466,38 @@ class PlateWorld:
         its landing until it lifts off.)
         """
         return self._contacts_with(self.plate)
+
+    def plate_contacts(self):
+        """The rod-plate contacts after the last step, grouped by rod, in one pass:
+        (points, forces, penetration, near): ``points[i]`` and ``forces[i]``, the touching
+        points [m] (3-tuples) and normal forces [N] of rod i (as :meth:`contacts`; only rods
+        that touch are keys), ``penetration[i]`` its deepest penetration [m] (> 0 only) among
+        them, and ``near`` the set of rods with any point in their manifold with the plate
+        (touching or within the contact breaking threshold)."""
+        points, forces, penetration, near = {}, {}, {}, set()
+        s, index, plate = self.s, self._index, self.plate
+        for cp in pb.getContactPoints(physicsClientId=self.cid):
+            if cp[1] == plate:
+                i, p = index.get(cp[2]), cp[6]
+            elif cp[2] == plate:
+                i, p = index.get(cp[1]), cp[5]
+            else:
+                continue
+            if i is None:
+                continue
+            near.add(i)
+            f = cp[9]
+            if f <= 0.0:
+                continue
+            if i in points:
+                points[i].append((p[0] / s, p[1] / s, p[2] / s))
+                forces[i].append(f / s)
+            else:
+                points[i], forces[i] = [(p[0] / s, p[1] / s, p[2] / s)], [f / s]
+            depth = -(cp[8] / s)
+            if depth > penetration.get(i, 0.0):
+                penetration[i] = depth
+        return points, forces, penetration, near
 
     def wall_contacts(self):
         """As :meth:`contacts`, for the rods' contacts with the wall (none without one)."""

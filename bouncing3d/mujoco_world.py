@@ -217,6 +217,11 @@ class MujocoPlateWorld:
         v, w = self.velocity(i)
         return tuple(float(x) for x in v), tuple(float(x) for x in w)
 
+    def state_tuple(self, i: int):
+        """(centre of mass [m], quaternion (x, y, z, w), velocity [m/s], angular velocity
+        [rad/s]) of rod i, each a plain tuple."""
+        return (*self.com_pose_tuple(i), *self.velocity_tuple(i))
+
     def set_velocity(self, i: int, v_m_s, w_rad_s) -> None:
         R = _matrix(self.com_pose_tuple(i)[1])
         self.data.qvel[6 * i: 6 * i + 3] = np.asarray(v_m_s, float)
@@ -226,10 +231,6 @@ class MujocoPlateWorld:
         """Rod i's restitution from its next contact on: set before the next step if the rod
         is out of contact, else when its contact has ended (a contact keeps its damping)."""
         self._wanted[i] = float(restitution)
-
-    def near_plate(self, i: int) -> bool:
-        """Whether rod i had a contact (touching or not yet released) in the last step."""
-        return i in self._in_contact
 
     def apply_force(self, i: int, point_m, force_n) -> None:
         """Apply a force [N] (3,) at ``point_m`` [m] (3,) to rod i during the next step only."""
@@ -265,6 +266,17 @@ class MujocoPlateWorld:
             out.append((self._geom_rod[int(rods[k])], (float(p[0]), float(p[1]), float(p[2])),
                         float(c.dist[k]), float(forces[k])))
         return out
+
+    def plate_contacts(self):
+        """As :meth:`bouncing3d.bullet.PlateWorld.plate_contacts`; ``near``: the rods with a
+        contact in the last step."""
+        points, forces, penetration = {}, {}, {}
+        for i, pos, dist, fn in self.contacts():
+            points.setdefault(i, []).append(pos)
+            forces.setdefault(i, []).append(fn)
+            if -dist > penetration.get(i, 0.0):
+                penetration[i] = -dist
+        return points, forces, penetration, set(self._in_contact)
 
     def _rod_geoms(self, pairs) -> np.ndarray:
         """The rod's geom of each contact (n, 2) -> (n,): MuJoCo orders a pair's geoms its own way."""

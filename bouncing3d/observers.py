@@ -25,16 +25,13 @@ REACH_M = 1e-6     # the restitution is kept up to date while the rod's lowest p
 
 class PlateContacts:
     """The plate contacts of one step: ``points[i]`` and ``forces[i]``, the touching contact
-    points [m] and normal forces [N] of rod i (only rods that touch are keys), and
-    ``penetration[i]``, its deepest penetration [m] in the step (a key if it has contacts)."""
+    points [m] and normal forces [N] of rod i (only rods that touch are keys),
+    ``penetration[i]``, its deepest penetration [m] in the step (a key if it has contacts and
+    overlaps), and ``near``, the rods with any manifold point on the plate (touching or within
+    the contact breaking threshold)."""
 
     def __init__(self, world: PlateWorld):
-        self.points, self.forces, self.penetration = {}, {}, {}
-        for i, pos, dist, fn in world.contacts():
-            self.points.setdefault(i, []).append(pos)
-            self.forces.setdefault(i, []).append(fn)
-            if -dist > self.penetration.get(i, 0.0):
-                self.penetration[i] = -dist
+        self.points, self.forces, self.penetration, self.near = world.plate_contacts()
 
 
 class Penetration:
@@ -199,11 +196,11 @@ class FrameTurns:
             return
         if self.together:
             group = range(len(self.armed))
-            if all(self.armed) and not any(i in touching or self.world.near_plate(i) for i in group):
+            if all(self.armed) and not contacts.near:
                 self._turn(list(group), self.rngs[0])
             return
         for i, armed in enumerate(self.armed):
-            if armed and i not in touching and not self.world.near_plate(i):
+            if armed and i not in contacts.near:
                 self._turn([i], self.rngs[i])
 
     def _turn(self, group, rng) -> None:
@@ -258,13 +255,20 @@ class SpeedDependentRestitution:
         self.step = 0
         self.due = {1: list(range(len(world.rods)))}     # step -> the rods looked at in it
         self.reach = world.settings.collision_margin_m + REACH_M
+        self.dt = world.settings.time_step_s
 
     def lowest_point(self, i: int):
         """(lowest point of rod i [m] (3-tuple), vertical velocity of that material
         point [m/s], a bound on the downward speed any point of the rod can reach
         in free flight before gravity adds to it [m/s])."""
-        (cx, cy, cz), (x, y, z, w) = self.world.com_pose_tuple(i)
-        (vx, vy, vz), (ox, oy, oz) = self.world.velocity_tuple(i)
+        return self._lowest(*self.world.state_tuple(i))
+
+    def _lowest(self, c, q, v, o):
+        """:meth:`lowest_point` of the state (com [m], quaternion (x, y, z, w), velocity
+        [m/s], angular velocity [rad/s]), each a tuple."""
+        cx, cy, cz = c
+        x, y, z, w = q
+        ox, oy, oz = o
         ux, uy, uz = 2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)
         s = self.ends[1] if uz > 0.0 else self.ends[0]          # the lower end
         px, py, pz = cx + ux * s, cy + uy * s, cz + uz * s
@@ -279,6 +283,7 @@ class SpeedDependentRestitution:
                 px += k * uz * ux
                 py += k * uz * uy
                 pz += k * (uz * uz - 1.0)
+        vz = v[2]
         bound = abs(vz) + math.sqrt(ox * ox + oy * oy + oz * oz) * self.arm
         return (px, py, pz), vz + ox * (py - cy) - oy * (px - cx), bound
 
@@ -293,17 +298,17 @@ class SpeedDependentRestitution:
         due = self.due.pop(self.step, None)
         if due is None:
             return
-        dt = self.world.settings.time_step_s
-        for i in sorted(due):
-            (_, _, pz), vz, bound = self.lowest_point(i)
-            gap = pz - self.reach
+        state, lowest, calendar = self.world.state_tuple, self._lowest, self.due
+        reach, a, dt, now = self.reach, self.g_max, self.dt, self.step
+        for i in (sorted(due) if len(due) > 1 else due):
+            (_, _, pz), vz, bound = lowest(*state(i))
+            gap = pz - reach
             if gap > 0.0:
-                a = self.g_max
                 wait = int((math.sqrt(bound * bound + 2.0 * a * gap) - bound) / a / dt) - 1
                 if wait > 0:
-                    self.due.setdefault(self.step + wait + 1, []).append(i)
+                    calendar.setdefault(now + wait + 1, []).append(i)
                     continue
-            self.due.setdefault(self.step + 1, []).append(i)
+            calendar.setdefault(now + 1, []).append(i)
             if -vz < self.threshold:
                 continue
             e = self.rod.restitution_at(-vz)
