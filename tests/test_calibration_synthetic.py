@@ -314,3 +314,63 @@ def test_a_rotational_friction_beyond_its_bound_is_flagged_without_an_error():
     assert row["at_bound"] == ["rotational_friction"]
     assert row["rotational_friction"] == pytest.approx(fit.HEADING_RATE_BOUNDS[1] * inertia, rel=1e-3)
     assert row["rotational_friction_err"] is None
+
+
+def test_a_free_noise_time_is_recovered_within_errors():
+    """tau_noise fitted (started at 1 t0) from rods whose noise is redrawn every 2 t0."""
+    tr = free_tracks(TRUE["F"], TRUE["V"], TRUE["gamma_friction"], 2.0)
+    row = fit.fit_gamma(tr, fit.FitSettings(taus=TAUS, n_boot=30, tau_noise=1.0,
+                                            free=("F", "V", "gamma_friction", "tau_noise")))
+    err = row["tau_noise_err"]
+    assert 0 < err < 0.2 * 2.0
+    assert abs(row["tau_noise"] - 2.0) < 3 * err, (row["tau_noise"], err)
+    for k, true in TRUE.items():
+        assert abs(row[k] - true) < 3 * row[k + "_err"], (k, row[k], true)
+
+
+JUMPING = {"torque_variance": 2e-3, "relaxation": 0.5, "heading_jump_rate": 0.05}
+
+
+@functools.lru_cache(maxsize=None)
+def _jumping_row():
+    """The fit (jumps counted over 4.5 t0, as the shipped calibration's 0.1 s) of free rods
+    with torque noise and heading jumps (JUMPING), and their true D_r [rad^2/t0]."""
+    inertia = model.model_params(0, 0, 1, 0.6).inertia
+    true = {"torque_variance": JUMPING["torque_variance"], "tau_noise": 0.6,
+            "rotational_friction": JUMPING["relaxation"] * inertia,
+            "heading_jump_rate": JUMPING["heading_jump_rate"]}
+    p = model.model_params(TRUE["F"], TRUE["V"], TRUE["gamma_friction"], 0.6,
+                           torque_variance=true["torque_variance"],
+                           rotational_friction=true["rotational_friction"],
+                           heading_jump_rate=true["heading_jump_rate"])
+    t, pos, ang = free_rod_tracks(p, RunParams(dt=0.01), 128, SAMPLE, 800, seed=11)
+    k = int(np.ceil(10.0 / SAMPLE))
+    tr = targets.from_free_rods(t[k:] - t[k], pos[k:], ang[k:])
+    row = fit.fit_gamma(tr, fit.FitSettings(taus=TAUS, n_boot=30, jump_tau=4.5))
+    # D_r = V_t tau_xi / (2 gamma_r^2) + rate <u^2> / 2, <u^2> = pi^2 / 3 (u uniform in (-pi, pi))
+    d_r = (true["torque_variance"] * 0.6 / (2 * true["rotational_friction"] ** 2)
+           + true["heading_jump_rate"] * np.pi ** 2 / 6)
+    return row, d_r, true
+
+
+def test_a_jumping_rod_s_rotational_diffusion_is_recovered_within_errors():
+    row, d_r, _ = _jumping_row()
+    err = row["rotational_diffusion_err"]
+    assert 0 < err < 0.2 * d_r
+    assert abs(row["rotational_diffusion"] - d_r) < 3 * err, (row["rotational_diffusion"], d_r, err)
+    assert row["rotational_friction"] > 0 and row["heading_jump_rate"] > 0
+
+
+def test_a_jumping_rod_s_rotational_friction_is_recovered_within_errors():
+    row, _, true = _jumping_row()
+    err = row["rotational_friction_err"]
+    assert abs(row["rotational_friction"] - true["rotational_friction"]) < 3 * err
+
+
+@pytest.mark.xfail(strict=True, reason="known bias (docs/calibration.md, 'Heading jumps'): the "
+                   "count misses the kicks smaller than max(4 sigma, 0.5 rad) of the heading "
+                   "change over jump_tau, and the torque variance takes up their share")
+def test_a_jumping_rod_s_jump_rate_and_torque_variance_are_recovered_within_errors():
+    row, _, true = _jumping_row()
+    for k in ("heading_jump_rate", "torque_variance"):
+        assert abs(row[k] - true[k]) < 3 * row[k + "_err"], (k, row[k], true[k], row[k + "_err"])
