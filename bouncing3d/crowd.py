@@ -41,7 +41,8 @@ from rods_common.placement import random_rods
 from .bullet import EngineSettings, G_M_S2, PlateWorld
 from .collision import ROD_ROD_FRICTION
 from .geometry import quat_mul, rod_axis
-from .observers import PlateContacts, PlateRoughness, SpeedDependentRestitution
+from .actuators import PlateRoughness, SpeedDependentRestitution
+from .observers import PlateContacts
 from .rod import Rod
 from .run import FREQUENCY_HZ, initial_pose
 

@@ -63,7 +63,7 @@ class Rod:
         by slopes (a_x, a_y), each Gaussian with this standard deviation, kept
         while that end stays in contact; its normal impulses and forces get the
         horizontal part a * F_n the tilted normal implies (first order in a;
-        see bouncing3d.observers.rough_contact).  0 = ideal flat surfaces.
+        see bouncing3d.actuators.rough_contact).  0 = ideal flat surfaces.
     """
 
     length_m: float = 9.5e-3

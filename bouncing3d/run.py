@@ -16,8 +16,8 @@ import numpy as np
 from .bullet import EngineSettings, PlateWorld, G_M_S2
 from .rod import Rod
 from .geometry import end_heights, heading_quaternion, quat_mul
-from .observers import (FrameTurns, Impacts, Penetration, PlateContacts, PlateRoughness,
-                        RodPairGap, SpeedDependentRestitution, TrackRecorder, WallContacts)
+from .actuators import FrameTurns, PlateRoughness, SpeedDependentRestitution
+from .observers import Impacts, Penetration, PlateContacts, RodPairGap, TrackRecorder, WallContacts
 
 FREQUENCY_HZ = 75.0
 PAIR_GAP_CAP_L = 3.0      # the gap of two colliding rods is recorded up to this many rod lengths
@@ -263,15 +263,17 @@ def simulate(config: RunConfig, progress=None) -> list[RunResult]:
         walls = WallContacts(world) if world.wall is not None else None
         pair = RodPairGap(world, every, n_frames, PAIR_GAP_CAP_L * rod.length_m) \
             if colliding and n == 2 else None
-        observers = [depth] + ([PlateRoughness(world, rod, config.seeds)] if rod.roughness_slope_rad > 0 else [])
-        observers += [o for o in (impacts, turns, walls, pair, track) if o is not None]
+        roughness = PlateRoughness(world, rod, config.seeds) if rod.roughness_slope_rad > 0 else None
+        # after each step, in this order: the records of the step, the actuators (which change
+        # the world), the records of the state they leave
+        after_step = [o for o in (depth, impacts, roughness, turns, walls, pair, track) if o is not None]
         chunk = max(1, n_steps // 200)
         for step in range(1, n_steps + 1):
             restitution.before_step()
             world.step()
             contacts = PlateContacts(world)
-            for observer in observers:
-                observer.after_step(step, world.t_s, contacts)
+            for o in after_step:
+                o.after_step(step, world.t_s, contacts)
             if progress is not None and step % chunk == 0:
                 progress(chunk * dt)
     wall = time.perf_counter() - t0

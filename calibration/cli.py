@@ -124,13 +124,9 @@ def _summary(data, gamma=None, source="the calibration"):
     rows = data["gammas"]
     if gamma is not None:
         rows = [drive_table.DriveTable(data, source).row(gamma)]
-    keep = ("aspect_ratio", "gamma", "F", "F_err", "V", "V_err", "gamma_friction",
-            "gamma_friction_err", "tau_noise", "tau_noise_err", "drift", "drift_err", "diffusivity",
-            "diffusivity_err", "perpendicular_variance", "perpendicular_variance_err",
-            "perpendicular_friction", "perpendicular_friction_err", "perpendicular_chi2",
-            "torque_variance", "torque_variance_err", "rotational_friction",
-            "rotational_friction_err", "rotational_diffusion", "rotational_diffusion_err",
-            "chi2", "dof", "heading_chi2", "n_seeds", "locked_seeds", "misfit", "si")
+    from .table import SI_NAMES
+    keep = ("aspect_ratio", "gamma", *(k + e for k in SI_NAMES for e in ("", "_err")),
+            "perpendicular_chi2", "chi2", "dof", "heading_chi2", "n_seeds", "locked_seeds", "misfit", "si")
     from .fit import at_bound
     out_rows = []
     for r in rows:

@@ -31,7 +31,7 @@ import numpy as np
 from scipy.integrate import quad
 from scipy.optimize import least_squares, minimize_scalar
 
-from reduced2d import single
+from reduced2d import drive_table, single
 
 from . import model, targets
 
@@ -300,12 +300,10 @@ def rotational_diffusion(p: dict) -> float:
 
 
 def row_params(row: dict, aspect_ratio: float = 2.0):
-    """ModelParams of a calibration row (every channel it has)."""
-    return model.model_params(row["F"], row["V"], row["gamma_friction"], row["tau_noise"],
-                              row.get("perpendicular_variance") or 0.0,
-                              row.get("torque_variance") or 0.0,
-                              row.get("rotational_friction"), aspect_ratio,
-                              row.get("heading_jump_rate") or 0.0, row.get("perpendicular_friction"))
+    """ModelParams of a calibration row (every channel it has; a channel it lacks or holds as
+    None takes the model's default)."""
+    return model.model_params(aspect_ratio=aspect_ratio,
+                              **{k: row.get(k) for k in (*drive_table.REQUIRED, *drive_table.OPTIONAL)})
 
 
 def _wasserstein(x_sorted, cdf, lo, hi):

@@ -13,23 +13,24 @@ from __future__ import annotations
 import numpy as np
 from scipy.special import ndtr
 
-from reduced2d.drive_table import TO_MODEL
+from reduced2d.drive_table import OPTIONAL, TO_MODEL
 from reduced2d.params import ModelParams
 from reduced2d import single
 
 
-def model_params(F, V, gamma_friction, tau_noise, perpendicular_variance=0.0,
-                 torque_variance=0.0, rotational_friction=None, aspect_ratio=2.0,
-                 heading_jump_rate=0.0, perpendicular_friction=None) -> ModelParams:
-    """A one-rod ModelParams with this drive (names as in a calibration row, mapped by
-    ``drive_table.TO_MODEL``; the friction across the axis, if None, equal to gamma; the
-    rotational friction, if None, gamma times the moment of inertia)."""
-    row = {"F": F, "V": V, "gamma_friction": gamma_friction, "tau_noise": tau_noise,
-           "perpendicular_variance": perpendicular_variance, "torque_variance": torque_variance,
-           "rotational_friction": rotational_friction, "heading_jump_rate": heading_jump_rate,
-           "perpendicular_friction": perpendicular_friction}
+def model_params(F, V, gamma_friction, tau_noise, aspect_ratio=2.0, **optional) -> ModelParams:
+    """A one-rod ModelParams with this drive: the required channels of a calibration row and,
+    by name, any of its optional ones (``drive_table.OPTIONAL``), named as in a row and mapped
+    by ``drive_table.TO_MODEL``; a channel not given or None takes the model's default (the
+    friction across the axis equal to gamma; the rotational friction gamma times the moment
+    of inertia; no perpendicular or torque noise, no jumps)."""
+    row = {"F": F, "V": V, "gamma_friction": gamma_friction, "tau_noise": tau_noise}
+    unknown = set(optional) - set(OPTIONAL)
+    if unknown:
+        raise TypeError(f"model_params got an unknown channel {sorted(unknown)[0]!r}")
+    row.update(optional)
     return ModelParams(n_rods=1, aspect_ratio=float(aspect_ratio),
-                       **{TO_MODEL.get(k, k): None if v is None else float(v) for k, v in row.items()})
+                       **{TO_MODEL.get(k, k): float(v) for k, v in row.items() if v is not None})
 
 
 def axial_mean_sd(p: ModelParams, taus):

@@ -8,6 +8,7 @@ import numpy as np
 from rods_common.versions import versions as common_versions
 
 from reduced2d import drive_table
+from reduced2d.params import calibrated
 
 from . import fit, targets
 from .units import ReducedUnits
@@ -16,16 +17,11 @@ DEFAULT_TAUS_S = (0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0)
 PDF_TAUS_S = (0.05, 0.5, 5.0)
 JUMP_TAU_S = 0.1        # heading jumps are counted over intervals of 0.1 s
 PDF_BINS = 24
-# reduced name -> (SI name, dimension of calibration.units)
-SI_NAMES = {"F": ("F_N", "force"), "V": ("V_N2", "force_variance"),
-            "gamma_friction": ("gamma_friction_kg_s", "friction"), "tau_noise": ("tau_noise_s", "time"),
+# reduced name -> (SI name, dimension of calibration.units): the calibrated parameters' own
+# (their declarations, reduced2d.params.parameter) and the derived quantities of a row
+SI_NAMES = {**{k: f.metadata["si"] for k, f in calibrated().items()},
             "drift": ("drift_m_s", "velocity"), "diffusivity": ("diffusivity_m2_s", "diffusion"),
-            "perpendicular_variance": ("perpendicular_variance_N2", "force_variance"),
-            "perpendicular_friction": ("perpendicular_friction_kg_s", "friction"),
-            "torque_variance": ("torque_variance_N2m2", "torque_variance"),
-            "rotational_diffusion": ("rotational_diffusion_rad2_s", "rate"),
-            "rotational_friction": ("rotational_friction_kg_m2_s", "rotational_friction"),
-            "heading_jump_rate": ("heading_jump_rate_hz", "rate")}
+            "rotational_diffusion": ("rotational_diffusion_rad2_s", "rate")}
 QUANTILES = (np.arange(40) + 0.5) / 40      # probabilities of the stored 3D quantiles
 
 

@@ -10,28 +10,28 @@ from rods_common.files import check_output
 
 from . import config as cfg
 from . import drive_table, runner, trajectory
-from .params import ParameterError
+from .params import ModelParams, ParameterError, RunParams, declared
 from .simulation import SimulationError
 from .window import PAPER_TAU_T0
 
 PROG = "rods-collective"
 
-#: command-line flag -> (table, key, type, help)
-OVERRIDES = {
-    "--n": ("model", "n_rods", int, "number of rods N"),
-    "--area-fraction": ("model", "area_fraction", float, "projected area fraction (instead of --n)"),
-    "--radius": ("model", "radius", float, "container radius R (d)"),
-    "--aspect": ("model", "aspect_ratio", float, "aspect ratio A_r = l/d"),
-    "--F": ("model", "drive_mean", float, "mean axial drive F (m g)"),
-    "--V": ("model", "drive_variance", float, "variance V of the drive ((m g)^2)"),
-    "--noise-time": ("model", "noise_time", float, "noise correlation time (t0)"),
-    "--friction": ("model", "friction", float, "substrate friction gamma (m/t0)"),
-    "--t-end": ("run", "t_end", float, "simulated time at the end (t0)"),
-    "--dt": ("run", "dt", float, "time step (t0)"),
-    "--output-interval": ("run", "output_interval", float, "time between frames (t0)"),
-    "--checkpoint-interval": ("run", "checkpoint_interval", float, "time between checkpoints (t0)"),
-    "--seed": ("run", "seed", int, "random seed"),
-}
+def overrides(model_class=ModelParams, run_class=RunParams) -> dict:
+    """{flags: (table, key, type, help)} of ``run``: the declared parameters' options
+    (reduced2d.params.parameter; a flag and its aliases) and the area fraction, which the
+    configuration turns into N."""
+    out = {}
+    for cls, f in declared(model_class, run_class):
+        flag = f.metadata["flag"]
+        if flag:
+            out[(flag,) if isinstance(flag, str) else tuple(flag)] = (
+                "model" if cls is model_class else "run", f.name, int if f.metadata["integer"] else float,
+                f.metadata["help"])
+    out[("--area-fraction",)] = ("model", "area_fraction", float, "projected area fraction (instead of --n)")
+    return out
+
+
+OVERRIDES = overrides()
 
 
 def _parser():
@@ -40,8 +40,8 @@ def _parser():
     sub = p.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="a new run from random initial positions")
     run.add_argument("--config", help="TOML file with [model] and [run] tables")
-    for flag, (_, key, typ, help_) in OVERRIDES.items():
-        run.add_argument(flag, dest=key, type=typ, default=None, help=help_)
+    for flags, (_, key, typ, help_) in OVERRIDES.items():
+        run.add_argument(*flags, dest=key, type=typ, default=None, help=help_)
     run.add_argument("--gamma", type=float, default=None,
                      help="take the drive at this Gamma (and the run's aspect ratio) from a "
                           "calibration (interpolated; explicit flags still win)")
@@ -95,7 +95,8 @@ def _parser():
             (wall, "0:80:10", "angles of incidence (deg): start:stop:step or a,b,c"),
             (coll, "0:150:30", "approach angles (deg; 0 head on, at most 150): start:stop:step or a,b,c")):
         sp.add_argument("--gamma", type=float, required=True, help="calibrated Gamma of the drive")
-        sp.add_argument("--aspect", type=float, default=2.0, help="aspect ratio A_r (default 2)")
+        sp.add_argument("--aspect-ratio", "--aspect", dest="aspect", type=float, default=2.0,
+                        help="aspect ratio A_r (default %(default)s)")
         sp.add_argument("--angles", default=angles, help=angle_help)
         sp.add_argument("--seed", type=int, default=0, help="random seed")
         sp.add_argument("--calibration", default=None, help="calibration file (default: the shipped one)")
@@ -159,7 +160,6 @@ def _calibrated_rods(args, max_angle: float, wall_friction=None):
     """(angles, model, t0 in s) of the single-rod experiments: ``--angles`` in [0, max_angle],
     the calibrated drive at ``--gamma`` and ``--aspect``."""
     from rods_common.ranges import parse_values
-    from .params import ModelParams
     try:
         angles = parse_values(args.angles, "--angles", 0.0, max_angle)
     except ValueError as err:

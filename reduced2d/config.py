@@ -12,7 +12,7 @@ import math
 
 from rods_common.toml import load_tables
 
-from .params import ModelParams, ParameterError, RunParams, rod_area
+from .params import ModelParams, ParameterError, RunParams, declared, rod_area
 
 TABLES = {"model": ModelParams, "run": RunParams}
 
@@ -102,7 +102,8 @@ def _calibrated_drive(calibration: dict, aspect: float, table=None):
 
 
 #: model parameters added after files were first written, with the value those files ran with
-STORED_BEFORE = {"wall_friction_coefficient": 0.0}     # the wall was frictionless at first
+STORED_BEFORE = {f.name: f.metadata["stored_before"] for _, f in declared(ModelParams)
+                 if "stored_before" in f.metadata}     # e.g. the wall was frictionless at first
 
 
 def from_config(config: dict):

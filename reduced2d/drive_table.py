@@ -30,17 +30,26 @@ import numpy as np
 
 from rods_common.files import refuse_existing, write_text
 
+from .params import calibrated
 from .shape import PAPER_T0_S
 
 SCHEMA, SCHEMA_VERSION = "polarrods.calibration", 2
 DEFAULT_PATH = Path(__file__).with_name("default_calibration.json")
-REQUIRED = {"F": 0.0, "V": 0.0, "gamma_friction": None, "tau_noise": None}   # name: lower bound (None: > 0)
-OPTIONAL = ("perpendicular_variance", "perpendicular_friction", "torque_variance",
-            "rotational_friction", "heading_jump_rate")
-FRICTIONS = ("perpendicular_friction", "rotational_friction")   # floored above 0 when extrapolated
-TO_MODEL = {"F": "drive_mean", "V": "drive_variance", "gamma_friction": "friction",
-            "tau_noise": "noise_time", "rotational_friction": "friction_rotational",
-            "perpendicular_friction": "friction_perpendicular"}
+
+
+def vocabulary(model_class=None) -> tuple:
+    """(required, optional, frictions, to_model) of a calibration row, from the declarations of
+    the calibrated parameters (reduced2d.params.parameter): {name: lower bound (None: > 0)} of
+    the required ones, the names of the optional ones, the optional ones kept above 0 when
+    extrapolated, and {row name: ModelParams field} where the two differ."""
+    fields = calibrated(model_class)
+    required = {k: None if f.metadata["positive"] else 0.0 for k, f in fields.items() if f.metadata["required"]}
+    optional = tuple(k for k, f in fields.items() if not f.metadata["required"])
+    frictions = tuple(k for k in optional if fields[k].metadata["positive"])
+    return required, optional, frictions, {k: f.name for k, f in fields.items() if k != f.name}
+
+
+REQUIRED, OPTIONAL, FRICTIONS, TO_MODEL = vocabulary()
 NOISE_CHOICES = ("all", "axial")    # every calibrated channel / the paper's F and V only
 
 

@@ -50,88 +50,150 @@ def spherocylinder_inertia(aspect_ratio):
             + m_ball * (2.0 * a * a / 5.0 + core * core / 4.0 + 3.0 * a * core / 8.0))
 
 
+def parameter(default, unit: str, *, lo=None, hi=None, lo_open=True, hi_open=False,
+              integer=False, default_from=None, flag=None, help=None, kernel=None,
+              calibration=None, required=False, positive=False, si=None,
+              stored_before=dataclasses.MISSING):
+    """A parameter's one declaration, as a dataclass field with its metadata.
+
+    unit: its unit (text); lo, hi, lo_open, hi_open, integer: its allowed range (``lo`` may be
+    a function of the parameters, checked after the fixed bounds); default_from: a function
+    of the parameters giving the value when None is passed; flag, help: its option of
+    ``rods-collective run`` (None: no option); kernel: the coefficient of
+    :mod:`.kernels.layout` it fills (a name, or (name, function of the value)); calibration:
+    its name in a calibration row (:mod:`.drive_table`), ``required`` there or optional, and
+    ``positive`` if a calibration must keep it above 0 (a friction, the noise time); si:
+    (SI name, dimension of calibration.units) of the calibrated value; stored_before: the
+    value runs had before the parameter existed (their stored configuration lacks it)."""
+    meta = {"unit": unit, "lo": lo, "hi": hi, "lo_open": lo_open, "hi_open": hi_open,
+            "integer": integer, "default_from": default_from, "flag": flag, "help": help,
+            "kernel": kernel, "calibration": calibration, "required": required, "positive": positive,
+            "si": si}
+    if stored_before is not dataclasses.MISSING:
+        meta["stored_before"] = stored_before
+    return dataclasses.field(default=default, metadata=meta)
+
+
+def _validate(params) -> None:
+    """Check every declared parameter of ``params`` (a frozen dataclass) against its range:
+    the fixed bounds first, then the None defaults filled in (``default_from``) and the
+    bounds that depend on other parameters; whole numbers are stored as int."""
+    later = []
+    for f in dataclasses.fields(params):
+        m = f.metadata
+        value = getattr(params, f.name)
+        if m.get("default_from") is not None or callable(m.get("lo")):
+            later.append(f)
+            continue
+        _check(f.name, value, lo=m["lo"], hi=m["hi"], lo_open=m["lo_open"], hi_open=m["hi_open"],
+               integer=m["integer"])
+        if m["integer"]:
+            object.__setattr__(params, f.name, int(value))
+    for f in later:
+        m = f.metadata
+        if getattr(params, f.name) is None and m["default_from"] is not None:
+            object.__setattr__(params, f.name, float(m["default_from"](params)))
+        lo = m["lo"](params) if callable(m["lo"]) else m["lo"]
+        _check(f.name, getattr(params, f.name), lo=lo, hi=m["hi"], lo_open=m["lo_open"],
+               hi_open=m["hi_open"], integer=m["integer"])
+
+
+def _sqrt(v):
+    return math.sqrt(v)
+
+
 @dataclass(frozen=True)
 class ModelParams:
-    """The physics of the 2D model (all dimensionless: lengths in d, times in t0, forces in m g)."""
+    """The physics of the 2D model (all dimensionless: lengths in d, times in t0, forces in m g).
+    Each field is declared once (:func:`parameter`): its range, option, kernel coefficient,
+    calibration name and SI name are read from there."""
 
-    n_rods: int = 900
+    n_rods: int = parameter(900, "rods", lo=1, lo_open=False, integer=True, flag="--n",
+                            help="number of rods N")
     """Number of rods N."""
-    radius: float = 34.2
+    radius: float = parameter(34.2, "d", lo=lambda p: 0.5 * p.aspect_ratio, hi=1e6, flag="--radius",
+                              help="container radius R (d)", kernel="RADIUS")
     """Radius R of the circular container (d); the paper's R_S = 34.2."""
-    aspect_ratio: float = 2.0
+    aspect_ratio: float = parameter(2.0, "1", lo=1.0, hi=1000.0, flag=("--aspect-ratio", "--aspect"),
+                                    help="aspect ratio A_r = l/d")
     """A_r = l / d, total rod length over diameter; core segment length A_r - 1 (d). > 1."""
-    drive_mean: float = 0.25
+    drive_mean: float = parameter(0.25, "m g", lo=0.0, lo_open=False, flag="--F",
+                                  help="mean axial drive F (m g)", kernel="DRIVE",
+                                  calibration="F", required=True, si=("F_N", "force"))
     """Mean F of the axial drive toward the light end (m g); paper, Gamma = 2: 0.25."""
-    drive_variance: float = 0.16
+    drive_variance: float = parameter(0.16, "(m g)^2", lo=0.0, lo_open=False, flag="--V",
+                                      help="variance V of the drive ((m g)^2)",
+                                      kernel=("DRIVE_STD", _sqrt), calibration="V", required=True,
+                                      si=("V_N2", "force_variance"))
     """Variance V of the axial drive ((m g)^2); paper, Gamma = 2: 0.16."""
-    noise_time: float = 0.6
+    noise_time: float = parameter(0.6, "t0", lo=0.0, flag="--noise-time",
+                                  help="noise correlation time (t0)", calibration="tau_noise",
+                                  required=True, positive=True, si=("tau_noise_s", "time"))
     """Correlation time tau_xi (t0) of the drive noise: the noise is a fresh unit Gaussian
     every tau_xi, held constant in between, so it does not depend on the time step.
     Default about one plate cycle at 75 Hz (13.3 ms = 0.606 t0)."""
-    friction: float = 5.0
+    friction: float = parameter(5.0, "m / t0", lo=0.0, lo_open=False, flag="--friction",
+                                help="substrate friction gamma (m/t0)", kernel="FRICTION_PAR",
+                                calibration="gamma_friction", required=True, positive=True,
+                                si=("gamma_friction_kg_s", "friction"))
     """Substrate friction gamma along the axis (m / t0): force -gamma v. The default makes
     the free drift F / gamma = 0.05 d/t0 (11 mm/s for the paper's rod)."""
-    friction_perpendicular: float | None = None
+    friction_perpendicular: float | None = parameter(
+        None, "m / t0", lo=0.0, lo_open=False, default_from=lambda p: p.friction,
+        kernel="FRICTION_PERP", calibration="perpendicular_friction", positive=True,
+        si=("perpendicular_friction_kg_s", "friction"))
     """Substrate friction across the axis (m / t0); None: equal to ``friction``."""
-    friction_rotational: float | None = None
+    friction_rotational: float | None = parameter(
+        None, "m d^2 / t0", lo=0.0, lo_open=False, default_from=lambda p: p.friction * p.inertia,
+        kernel="FRICTION_ROT", calibration="rotational_friction", positive=True,
+        si=("rotational_friction_kg_m2_s", "rotational_friction"))
     """Rotational substrate friction gamma_r (m d^2 / t0): torque -gamma_r omega; None:
     ``friction`` times the moment of inertia (uniform friction along the rod)."""
-    perpendicular_variance: float = 0.0
+    perpendicular_variance: float = parameter(
+        0.0, "(m g)^2", lo=0.0, lo_open=False, kernel=("PERP_STD", _sqrt),
+        calibration="perpendicular_variance", si=("perpendicular_variance_N2", "force_variance"))
     """Variance of an optional drive across the axis ((m g)^2); 0 in the paper's model."""
-    torque_variance: float = 0.0
+    torque_variance: float = parameter(
+        0.0, "(m g d)^2", lo=0.0, lo_open=False, kernel=("TORQUE_STD", _sqrt),
+        calibration="torque_variance", si=("torque_variance_N2m2", "torque_variance"))
     """Variance of an optional random torque ((m g d)^2); 0 in the paper's model."""
-    heading_jump_rate: float = 0.0
+    heading_jump_rate: float = parameter(0.0, "1 / t0", lo=0.0, lo_open=False,
+                                         calibration="heading_jump_rate",
+                                         si=("heading_jump_rate_hz", "rate"))
     """Rate (1/t0) of heading jumps, the tumbles of a bouncing rod; 0 in the paper's model.
     At each noise draw a rod jumps with probability 1 - exp(-rate tau_xi): its angular
     velocity gets the kick (friction_rotational / I) x u, u uniform in (-pi, pi), which a
     free rod turns through in about I / friction_rotational (contacts resist it as they
     resist any turning)."""
-    stiffness: float = 1.0e4
+    stiffness: float = parameter(1.0e4, "m g d^-3/2", lo=0.0, kernel="STIFFNESS")
     """Hertz stiffness k_n (m g d^-3/2) of rod-rod contacts: force k_n delta^(3/2)."""
-    restitution: float = 0.8
+    restitution: float = parameter(0.8, "1", lo=0.0, hi=1.0)
     """Normal restitution of a head-on rod-rod collision at ``restitution_speed``; it sets
     the dashpot g_n delta^(1/2) (this restitution falls slowly with impact speed).  0.8:
     with it the 2D pairs stay in contact as long as the 3D rods' collisions do (with the
     first value, 0.5, 40-60 % longer; docs/contacts.md, "Two rods"); the 3D pair's own
     restitution is the product of the rods' e(v), 0.65-0.8."""
-    restitution_speed: float = 0.1
+    restitution_speed: float = parameter(0.1, "d / t0", lo=0.0)
     """Impact speed (d/t0) at which ``restitution`` holds."""
-    friction_coefficient: float = 0.3
+    friction_coefficient: float = parameter(0.3, "1", lo=0.0, lo_open=False, kernel="MU")
     """Rod-rod dynamic Coulomb coefficient mu: |F_t| <= mu |F_n|.  Nylon on nylon: cast nylon
     6 against itself 0.32 dynamic (Shackelford, Materials Science and Engineering Handbook,
     CRC 2001, Table 399), the 3D rods' value too (bouncing3d.collision)."""
-    tangential_damping: float = 20.0
+    tangential_damping: float = parameter(20.0, "m / t0", lo=0.0, lo_open=False, kernel="TANGENTIAL")
     """Regularisation g_t (m / t0) of the Coulomb law: |F_t| = min(mu F_n, g_t |v_t|)."""
-    wall_stiffness: float | None = None
+    wall_stiffness: float | None = parameter(None, "m g d^-3/2", lo=0.0,
+                                             default_from=lambda p: p.stiffness,
+                                             kernel="WALL_STIFFNESS")
     """Hertz stiffness of the elastic wall (m g d^-3/2); None: equal to ``stiffness``."""
-    wall_friction_coefficient: float = 0.3
+    wall_friction_coefficient: float = parameter(0.3, "1", lo=0.0, lo_open=False, kernel="WALL_MU",
+                                                 stored_before=0.0)
     """Coulomb coefficient of the wall against the slip of a rod end along it (regularised
     by ``tangential_damping`` like the rod-rod law): nylon on the container's anodized
     aluminium, the 3D model's value (docs/bouncing3d.md, "Materials"); 0: the frictionless
-    wall of the first model (docs/contacts.md)."""
+    wall of the first model (docs/contacts.md); runs stored before it existed had 0."""
 
     def __post_init__(self):
-        _check("n_rods", self.n_rods, lo=1, lo_open=False, integer=True)
-        object.__setattr__(self, "n_rods", int(self.n_rods))
-        _check("aspect_ratio", self.aspect_ratio, lo=1.0, hi=1000.0)
-        _check("radius", self.radius, lo=0.5 * self.aspect_ratio, hi=1e6)
-        _check("drive_mean", self.drive_mean, lo=0.0, lo_open=False)
-        for name in ("drive_variance", "perpendicular_variance", "torque_variance",
-                     "heading_jump_rate"):
-            _check(name, getattr(self, name), lo=0.0, lo_open=False)
-        for name in ("noise_time", "stiffness", "restitution_speed"):
-            _check(name, getattr(self, name), lo=0.0)
-        for name in ("friction", "tangential_damping"):
-            _check(name, getattr(self, name), lo=0.0, lo_open=False)
-        _check("restitution", self.restitution, lo=0.0, hi=1.0)
-        for name in ("friction_coefficient", "wall_friction_coefficient"):
-            _check(name, getattr(self, name), lo=0.0, lo_open=False)
-        for name, default in (("friction_perpendicular", self.friction),
-                              ("friction_rotational", self.friction * self.inertia),
-                              ("wall_stiffness", self.stiffness)):
-            if getattr(self, name) is None:
-                object.__setattr__(self, name, float(default))
-            _check(name, getattr(self, name), lo=0.0, lo_open=(name == "wall_stiffness"))
+        _validate(self)
 
     @property
     def half_core(self):
@@ -166,37 +228,35 @@ class ModelParams:
 
 @dataclass(frozen=True)
 class RunParams:
-    """Numerical settings of one run."""
+    """Numerical settings of one run (declared as :class:`ModelParams`' fields are)."""
 
-    dt: float = 2.0e-3
+    dt: float = parameter(2.0e-3, "t0", lo=MIN_DT, lo_open=False, hi=0.1, flag="--dt",
+                          help="time step (t0)", kernel="DT")
     """Time step (t0)."""
-    t_end: float = 600.0
+    t_end: float = parameter(600.0, "t0", lo=0.0, flag="--t-end", help="simulated time at the end (t0)")
     """Simulated time at the end of the run (t0); the default, 13 s of the paper's
     experiment, is long enough for the rods of Gamma = 2 to reach the wall and stay."""
-    output_interval: float = 1.0
+    output_interval: float = parameter(1.0, "t0", lo=0.0, flag="--output-interval",
+                                       help="time between frames (t0)")
     """Simulated time between trajectory frames (t0); a multiple of dt."""
-    checkpoint_interval: float = 50.0
+    checkpoint_interval: float = parameter(50.0, "t0", lo=0.0, flag="--checkpoint-interval",
+                                           help="time between checkpoints (t0)")
     """Simulated time between exact checkpoints (t0); a multiple of dt."""
-    seed: int = 0
+    seed: int = parameter(0, "1", lo=0, lo_open=False, hi=2 ** 63 - 1, integer=True, flag="--seed",
+                          help="random seed")
     """Seed of the random number generator (initial state and noise)."""
-    skin: float = 0.3
+    skin: float = parameter(0.3, "d", lo=0.0, kernel="SKIN")
     """Verlet-list skin (d): the list is rebuilt once a rod may have moved by skin / 2."""
-    impact_speed: float = 1.0
+    impact_speed: float = parameter(1.0, "d / t0", lo=0.0)
     """Fastest relative speed (d/t0) the time step must resolve contacts at."""
-    steps_per_contact: int = 20
+    steps_per_contact: int = parameter(20, "steps", lo=1, lo_open=False, integer=True)
     """Fewest time steps per Hertz contact at ``impact_speed`` that a run accepts."""
 
     def __post_init__(self):
-        for name in ("dt", "t_end", "output_interval", "checkpoint_interval", "skin", "impact_speed"):
-            _check(name, getattr(self, name), lo=0.0)
-        _check("dt", self.dt, lo=MIN_DT, lo_open=False, hi=0.1)
+        _validate(self)
         if self.t_end / self.dt > MAX_STEPS:
             raise ParameterError(f"t_end / dt must be at most {MAX_STEPS:.0e} steps "
                                  f"(got {self.t_end:g} / {self.dt:g} = {self.t_end / self.dt:.3g})")
-        _check("seed", self.seed, lo=0, lo_open=False, hi=2 ** 63 - 1, integer=True)
-        _check("steps_per_contact", self.steps_per_contact, lo=1, lo_open=False, integer=True)
-        object.__setattr__(self, "seed", int(self.seed))
-        object.__setattr__(self, "steps_per_contact", int(self.steps_per_contact))
 
     def steps(self, name, interval):
         """Whole number of time steps in ``interval`` (t0), or ParameterError naming ``name``."""
@@ -209,6 +269,35 @@ class RunParams:
 
     def to_dict(self):
         return dataclasses.asdict(self)
+
+
+def declared(*classes):
+    """The declared parameters of the classes (default: the model's and the run's), as
+    (class, field) in declaration order."""
+    return [(c, f) for c in (classes or (ModelParams, RunParams)) for f in dataclasses.fields(c)]
+
+
+def calibrated(model_class=None) -> dict:
+    """{name in a calibration row: field} of the calibrated parameters of ``model_class``
+    (default ModelParams), the required ones first (declaration order)."""
+    fields = [f for _, f in declared(model_class or ModelParams) if f.metadata["calibration"]]
+    fields.sort(key=lambda f: not f.metadata["required"])
+    return {f.metadata["calibration"]: f for f in fields}
+
+
+def kernel_sources(model_class=None, run_class=None) -> dict:
+    """{kernel coefficient name (:mod:`.kernels.layout`): (source, attribute, function or
+    None)} of every coefficient the parameters fill: a declared field's ``kernel``, and the
+    derived ones (properties of the model); source is "model" or "run"."""
+    model_class, run_class = model_class or ModelParams, run_class or RunParams
+    out = {"HALF_CORE": ("model", "half_core", None), "DAMPING": ("model", "damping", None),
+           "INERTIA": ("model", "inertia", None)}
+    for cls, f in declared(model_class, run_class):
+        k = f.metadata["kernel"]
+        if k is not None:
+            name, fn = (k, None) if isinstance(k, str) else k
+            out[name] = ("model" if cls is model_class else "run", f.name, fn)
+    return out
 
 
 MAX_STEP_DISPLACEMENT = 0.1      # d: the farthest a driven rod may move in one time step

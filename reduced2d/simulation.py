@@ -15,7 +15,7 @@ from . import checkpoint
 from .config import from_config
 from .kernels import engine
 from .kernels import layout
-from .params import ModelParams, ParameterError, RunParams, check_time_step
+from .params import ModelParams, ParameterError, RunParams, check_time_step, kernel_sources
 from .state import State
 
 
@@ -40,27 +40,20 @@ class SimulationError(RuntimeError):
     """The state became invalid (NaN, or a rod escaped the container)."""
 
 
-def coefficients(model: ModelParams, run: RunParams) -> np.ndarray:
-    """The scalar coefficients of the kernels, packed as :mod:`.kernels.layout` says."""
-    coef = np.zeros(layout.N_COEF)
-    coef[layout.C_HALF_CORE] = model.half_core
-    coef[layout.C_RADIUS] = model.radius
-    coef[layout.C_STIFFNESS] = model.stiffness
-    coef[layout.C_DAMPING] = model.damping
-    coef[layout.C_MU] = model.friction_coefficient
-    coef[layout.C_TANGENTIAL] = model.tangential_damping
-    coef[layout.C_WALL_STIFFNESS] = model.wall_stiffness
-    coef[layout.C_WALL_MU] = model.wall_friction_coefficient
-    coef[layout.C_DRIVE] = model.drive_mean
-    coef[layout.C_DRIVE_STD] = np.sqrt(model.drive_variance)
-    coef[layout.C_PERP_STD] = np.sqrt(model.perpendicular_variance)
-    coef[layout.C_TORQUE_STD] = np.sqrt(model.torque_variance)
-    coef[layout.C_FRICTION_PAR] = model.friction
-    coef[layout.C_FRICTION_PERP] = model.friction_perpendicular
-    coef[layout.C_FRICTION_ROT] = model.friction_rotational
-    coef[layout.C_INERTIA] = model.inertia
-    coef[layout.C_DT] = run.dt
-    coef[layout.C_SKIN] = run.skin
+def coefficients(model: ModelParams, run: RunParams, names=layout.COEFFICIENTS) -> np.ndarray:
+    """The scalar coefficients of the kernels, packed in the order of ``names`` (the kernels'
+    :data:`.kernels.layout.COEFFICIENTS`), each from the parameter declared to fill it
+    (:func:`reduced2d.params.kernel_sources` of the parameters' classes)."""
+    sources = kernel_sources(type(model), type(run))
+    if set(sources) != set(names):
+        raise ValueError(f"the kernel coefficients {sorted(set(names) ^ set(sources))} are "
+                         "not both declared and in the layout")
+    owners = {"model": model, "run": run}
+    coef = np.zeros(len(names))
+    for index, name in enumerate(names):
+        owner, attribute, fn = sources[name]
+        value = getattr(owners[owner], attribute)
+        coef[index] = value if fn is None else fn(value)
     return coef
 
 

@@ -135,7 +135,7 @@ def test_a_tilted_spinning_landing_takes_the_restitution_of_its_rim_speed():
     first touches, the rod carries e(v) of the contact law at the approach speed of its lowest
     rim point in the step before (v_z + (omega x (p - com))_z), not that of its centre of mass."""
     from bouncing3d.bullet import EngineSettings, PlateWorld
-    from bouncing3d.observers import SpeedDependentRestitution
+    from bouncing3d.actuators import SpeedDependentRestitution
     from bouncing3d.rod import Rod
     from bouncing3d.run import initial_pose
     rod = Rod()

@@ -6,7 +6,7 @@ real rod does not; the tilted landings are what make it unstable.
 import numpy as np
 import pytest
 
-from bouncing3d import observers, run
+from bouncing3d import actuators, run
 from bouncing3d.bullet import EngineSettings, PlateWorld, G_M_S2
 from bouncing3d.geometry import rod_axis
 from bouncing3d.rod import Rod
@@ -63,7 +63,7 @@ def test_without_friction_a_landing_pushes_along_the_tilted_normal(heading):
                 v0 = v_prev
             n_steps += v0 is not None
             if pts:
-                observers.rough_contact(w, 0, [p for _, p, _, _ in pts], [f for _, _, _, f in pts],
+                actuators.rough_contact(w, 0, [p for _, p, _, _ in pts], [f for _, _, _, f in pts],
                                    zc, dt, slopes, FixedSlope(a), rod.roughness_slope_rad)
             elif v0 is not None:
                 break
@@ -128,7 +128,7 @@ def test_a_rod_resting_on_a_tilted_patch_does_not_creep():
             w.step()
             pts = w.contacts()
             n_touch += bool(pts)
-            observers.rough_contact(w, 0, [p for _, p, _, _ in pts], [f for _, _, _, f in pts],
+            actuators.rough_contact(w, 0, [p for _, p, _, _ in pts], [f for _, _, _, f in pts],
                                zc, dt, slopes, FixedSlope((0.05, -0.03)), rod.roughness_slope_rad)
         c1 = w.com_pose(0)[0]
     assert n_touch == 10000 and slopes

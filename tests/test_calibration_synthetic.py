@@ -21,7 +21,8 @@ def free_tracks(F, V, gamma, tau_noise, n_rods=256, n_samples=800, dt=0.01, seed
                 discard=10.0, perpendicular_variance=0.0, torque_variance=0.0):
     """targets.Tracks of free 2D rods from reduced2d.single.free_rod_tracks, the first
     ``discard`` t0 (the transient from rest) dropped."""
-    p = model.model_params(F, V, gamma, tau_noise, perpendicular_variance, torque_variance)
+    p = model.model_params(F, V, gamma, tau_noise, perpendicular_variance=perpendicular_variance,
+                           torque_variance=torque_variance)
     t, pos, ang = free_rod_tracks(p, RunParams(dt=dt), n_rods, SAMPLE, n_samples, seed=seed)
     k = int(np.ceil(discard / SAMPLE))
     return targets.from_free_rods(t[k:] - t[k], pos[k:], ang[k:])
@@ -235,7 +236,7 @@ SIDE = {"perpendicular_variance": 2e-4, "perpendicular_friction": 0.05}
 def _sideways_tracks(torque_variance=0.0, perpendicular_variance=SIDE["perpendicular_variance"],
                      seed=7):
     p = model.model_params(TRUE["F"], TRUE["V"], TRUE["gamma_friction"], 0.6,
-                           perpendicular_variance, torque_variance,
+                           perpendicular_variance=perpendicular_variance, torque_variance=torque_variance,
                            perpendicular_friction=SIDE["perpendicular_friction"])
     t, pos, ang = free_rod_tracks(p, RunParams(dt=0.01), 128, SAMPLE, 2400, seed=seed)
     k = int(np.ceil(100.0 / SAMPLE))          # a few sideways relaxation times

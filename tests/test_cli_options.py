@@ -57,3 +57,25 @@ def test_an_interrupt_exits_130_and_bad_input_2_in_one_line(capsys):
     err = capsys.readouterr().err.splitlines()
     assert err[1] == "rods-x run: error: --n must be >= 1"
     assert err[2] == "rods-x run: error: /no/such.h5: No such file or directory"
+
+
+@pytest.mark.parametrize("module", COMMANDS.values())
+def test_one_spelling_of_the_aspect_ratio_and_of_time(module):
+    """Every aspect-ratio option is --aspect-ratio (with --aspect as its declared alias) and
+    --t-end (time in t0) belongs to rods-collective run and resume only."""
+    for name, p in _named_subparsers(parser(module)):
+        for action in p._actions:
+            flags = set(action.option_strings)
+            if flags & {"--aspect", "--aspect-ratio"}:
+                assert "--aspect-ratio" in flags, (name, flags)
+            if "--t-end" in flags:
+                assert module == "reduced2d.cli" and name in ("run", "resume"), (module, name)
+
+
+def _named_subparsers(p, name=""):
+    import argparse
+    yield name, p
+    for action in p._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for sub, sp in action.choices.items():
+                yield from _named_subparsers(sp, sub)

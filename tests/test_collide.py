@@ -210,7 +210,7 @@ def test_joint_frame_turns_keep_every_recorded_pose_and_the_rods_relative_pose()
     """A joint turn (two colliding rods in flight) changes no recorded pose and turns the
     world's rods rigidly about their mean centre of mass."""
     from bouncing3d.bullet import PlateWorld
-    from bouncing3d.observers import FrameTurns
+    from bouncing3d.actuators import FrameTurns
     from bouncing3d.rod import Rod
     from bouncing3d.run import initial_pose
     rod = Rod()

@@ -108,6 +108,7 @@ def _claims(folder):
                 for c in json.load(f)]
 
 
+@pytest.mark.xdist_group("tiny_plan")
 def test_reproduction_killed_mid_plan_reruns_to_the_same_claims(tmp_path, plan_file, tiny_reproduction):
     """Killed at random moments and run again, the tiny plan ends with the claims of the run that
     was never interrupted (the session's, made in one process)."""

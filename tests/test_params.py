@@ -1,6 +1,8 @@
 """Every parameter is validated with a message naming it."""
 import math
 
+import numpy as np
+
 import pytest
 
 from reduced2d import config
@@ -93,3 +95,52 @@ def test_area_fraction_sets_n_and_overrides_apply(tmp_path):
     assert model.n_rods == 12
     with pytest.raises(ParameterError, match="area_fraction"):
         config.build(None, model__area_fraction=1.2)
+
+
+def test_a_parameter_declared_once_is_checked_packed_offered_and_calibrated():
+    """One declaration of a new parameter (here in a subclass, as a user would add one) puts it
+    in the validation, the kernels' coefficients, the run's options, the calibration's
+    vocabulary and its SI names; nothing else is written for it."""
+    import dataclasses
+
+    from reduced2d import cli, drive_table
+    from reduced2d.kernels import layout
+    from reduced2d.params import calibrated, parameter
+    from reduced2d.simulation import coefficients
+
+    @dataclasses.dataclass(frozen=True)
+    class WithDrag(ModelParams):
+        air_drag: float = parameter(0.25, "m / t0", lo=0.0, lo_open=False, flag="--air-drag",
+                                    help="air drag (m/t0)", kernel="AIR_DRAG", calibration="air_drag",
+                                    positive=True, si=("air_drag_kg_s", "friction"))
+
+    with pytest.raises(ParameterError, match=r"air_drag must be in \[0.0, inf\] \(got -1"):
+        WithDrag(air_drag=-1.0)
+    p = WithDrag(air_drag=0.75)
+    coef = coefficients(p, RunParams(), names=layout.COEFFICIENTS + ("AIR_DRAG",))
+    assert coef[-1] == 0.75
+    assert np.array_equal(coef[:-1], coefficients(ModelParams(), RunParams()))
+    with pytest.raises(ValueError, match="AIR_DRAG"):          # declared for the kernel, not in its layout
+        coefficients(p, RunParams())
+    assert cli.overrides(WithDrag)[("--air-drag",)] == ("model", "air_drag", float, "air drag (m/t0)")
+    required, optional, frictions, to_model = drive_table.vocabulary(WithDrag)
+    assert "air_drag" in optional and "air_drag" in frictions and "air_drag" not in to_model
+    assert calibrated(WithDrag)["air_drag"].metadata["si"] == ("air_drag_kg_s", "friction")
+    assert "air_drag" not in drive_table.OPTIONAL           # the shipped vocabulary is the model's
+
+
+def test_the_declarations_fill_the_kernel_layout_and_the_old_vocabulary_exactly():
+    """Every coefficient of the kernels' layout is filled by one declaration, and the
+    calibration vocabulary made from the declarations is the one calibration files use."""
+    from reduced2d import drive_table
+    from reduced2d.kernels import layout
+    from reduced2d.params import kernel_sources
+    assert set(kernel_sources()) == set(layout.COEFFICIENTS)
+    assert len(layout.COEFFICIENTS) == layout.N_COEF == len(set(layout.COEFFICIENTS))
+    assert drive_table.REQUIRED == {"F": 0.0, "V": 0.0, "gamma_friction": None, "tau_noise": None}
+    assert set(drive_table.OPTIONAL) == {"perpendicular_variance", "perpendicular_friction",
+                                         "torque_variance", "rotational_friction", "heading_jump_rate"}
+    assert set(drive_table.FRICTIONS) == {"perpendicular_friction", "rotational_friction"}
+    assert drive_table.TO_MODEL == {"F": "drive_mean", "V": "drive_variance", "gamma_friction": "friction",
+                                    "tau_noise": "noise_time", "rotational_friction": "friction_rotational",
+                                    "perpendicular_friction": "friction_perpendicular"}

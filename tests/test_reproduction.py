@@ -10,6 +10,10 @@ from reduced2d.params import ParameterError
 from reproduction import claims, pipeline, plan as plans
 from reproduction.cli import main
 
+# the tests of this file and the kill test of the plan share one run of the tiny plan: under
+# pytest-xdist (--dist loadgroup) one worker takes them all
+pytestmark = pytest.mark.xdist_group("tiny_plan")
+
 
 
 def test_every_quote_is_the_paper_s_own_words():
