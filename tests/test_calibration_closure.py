@@ -60,6 +60,27 @@ def test_free_2d_rods_close_on_the_3d_rod_at_every_calibrated_point():
         _check(r["aspect_ratio"], r["gamma"], N_RODS, DURATION)
 
 
+def test_every_calibrated_point_closes_on_its_shortest_axial_tau_as_measured():
+    """The cheap closure of every row (the axial channel at the shortest tau, 100 rods x 60 t0,
+    about 15 s for the 40 rows) falls on the side of the bound the stored closure (200 rods x
+    1000 t0) found, wherever that is farther than CHEAP_MARGIN from it (the cheap one's W1 is
+    within about 0.03 of the stored one, 0.2 at the one point far above the bound)."""
+    table = drive_table.DriveTable(drive_table.read())
+    bad = []
+    for r in table.rows:
+        row = dict(r, quantiles_3d=r["quantiles_3d"][:1])
+        c = next(x for x in closure(row, n_rods=100, duration=60.0) if x["channel"] == "parallel")
+        key = (r["aspect_ratio"], r["gamma"], round(c["tau"], 1), "parallel")
+        stored = STORED[key]
+        if abs(stored - MAX_RELATIVE_W1) > CHEAP_MARGIN and (c["relative"] <= MAX_RELATIVE_W1) != (stored <= MAX_RELATIVE_W1):
+            bad.append((key, round(c["relative"], 3), stored))
+    assert not bad, bad
+
+
+STORED = {(p["aspect_ratio"], p["gamma"], p["tau"], p["channel"]): p["relative"] for p in MEASURED["points"]}
+CHEAP_MARGIN = 0.03
+
+
 def test_the_measured_closure_is_of_the_shipped_calibration():
     from calibration.closure import fingerprint
     table = drive_table.DriveTable(drive_table.read())
