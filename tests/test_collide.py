@@ -267,15 +267,15 @@ def test_the_three_collision_commands_share_their_keys(tmp_path):
 CHI2_6DOF_P001 = 22.46     # chi^2 quantile of 6 degrees of freedom at p = 0.001
 
 
-def _turn_chi2(rows_3d, **contact):
+def _turn_chi2(rows_3d, gamma=2.0, aspect_ratio=2.0, **contact):
     """Sum over the cases of z^2 of the mean heading change, 2D pairs (the shipped
-    calibration at Gamma = 2, A_r = 2, ``contact`` replacing its values) against the stored
-    3D collisions."""
+    calibration at ``gamma`` and ``aspect_ratio``, ``contact`` replacing its values) against
+    the stored 3D collisions."""
     from reduced2d import drive_table
     table = drive_table.load()
     t0_s = table.time_unit_s()
-    model = ModelParams(aspect_ratio=2.0, **{**table.at(2.0, 2.0, noise="all"), **contact})
-    two_d = coll2d.collide_summary(model, 2.0, [r["angle_deg"] for r in rows_3d], rows_3d[0]["n_pairs"],
+    model = ModelParams(aspect_ratio=aspect_ratio, **{**table.at(gamma, aspect_ratio, noise="all"), **contact})
+    two_d = coll2d.collide_summary(model, gamma, [r["angle_deg"] for r in rows_3d], rows_3d[0]["n_pairs"],
                                    rows_3d[0]["duration_s"] / t0_s, t0_s, sample_interval=0.005 / t0_s)
     chi2 = 0.0
     for a, b in zip(rows_3d, two_d["cases"]):
@@ -284,15 +284,42 @@ def _turn_chi2(rows_3d, **contact):
     return chi2, model
 
 
+def _stored_collisions(key):
+    import pathlib
+    stored = json.loads((pathlib.Path(__file__).parent / "data" / "collisions_3d.json").read_text())
+    return stored["files"][key]["cases"]
+
+
+CHI2_3DOF_P001 = 16.27     # chi^2 quantile of 3 degrees of freedom at p = 0.001
+
+
+def test_2d_pairs_turn_as_the_3d_rods_do_in_a_held_out_case():
+    """A case no contact parameter was chosen on (A_r = 1.1, Gamma = 4; three of its six
+    approach angles, 0, 60 and 120 degrees): the shipped 2D contact and calibration turn the
+    rods in a collision as much as the 3D rods turned (chi^2 below its p = 0.001 quantile)."""
+    rows = _stored_collisions("g4_a1.1")[::2]
+    chi2, _ = _turn_chi2(rows, gamma=4.0, aspect_ratio=1.1)
+    assert chi2 < CHI2_3DOF_P001, chi2
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("key, gamma, aspect_ratio", [("g4_a2", 4.0, 2.0), ("g2_a1.1", 2.0, 1.1)])
+def test_2d_pairs_turn_more_than_the_3d_rods_in_the_other_held_out_cases(key, gamma, aspect_ratio):
+    """The known misses of the held-out cases (docs/contacts.md, "Held-out cases"): at A_r = 2,
+    Gamma = 4 and at A_r = 1.1, Gamma = 2 the 2D rods turn more in a collision than the 3D rods
+    (1.6 and 2 times), chi^2 of the six means above its p = 0.001 quantile."""
+    rows = _stored_collisions(key)
+    chi2, _ = _turn_chi2(rows, gamma=gamma, aspect_ratio=aspect_ratio)
+    assert chi2 > CHI2_6DOF_P001, chi2
+
+
 def test_2d_pairs_turn_in_collisions_as_the_3d_rods_do():
     """The heading change per collision of rolling rods (A_r = 2, Gamma = 2, six approach
     angles, 24 pairs each; the 3D side stored from rods-bounce collide): the shipped 2D
     contact and calibration agree with it (chi^2 of the six means below its p = 0.001
     quantile), and the first rule, the rotational friction at the heading fit's old bound
     (10 I / t0, the torque noise scaled to keep D_r), fails: the 2D rods turned half as much."""
-    import pathlib
-    stored = json.loads((pathlib.Path(__file__).parent / "data" / "collisions_3d.json").read_text())
-    rows_3d = stored["files"]["g2_a2"]["cases"]
+    rows_3d = _stored_collisions("g2_a2")
     chi2, model = _turn_chi2(rows_3d)
     assert chi2 < CHI2_6DOF_P001
     old = 10.0 * model.inertia
