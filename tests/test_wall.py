@@ -167,3 +167,28 @@ def test_survival_is_the_kaplan_meier_estimate_of_censored_stays():
     assert survival([1, 2, 3], [True] * 3)["restricted_mean_s"] == pytest.approx(2.0)
     every = survival([1, 2, 3], [False] * 3)
     assert every["median_s"] is None and every["restricted_mean_s"] == 3.0
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_the_recorded_wall_gap_is_zero_while_the_world_reports_a_wall_contact(seed):
+    """The wall experiment's geometry: the wall turns with its rod in the world, and the
+    recorded track is turned back, so in the recorded frame the wall stays at y =
+    wall_distance.  Recorded at every step (Gamma = 2, 1 s), the gap of bouncing3d.wall's
+    track geometry is within 1e-3 d of 0 at every step at which the world reported a wall
+    contact, and never below -1e-3 d (no overlap deeper; the converse does not hold: a rod
+    approaching at about 1e-4 d a step is within 1e-3 d for some 10 steps before its contact,
+    and Bullet keeps zero-force points of sub-micrometre overlap)."""
+    from bouncing3d.rod import Rod
+    from bouncing3d.run import RunConfig, simulate
+    from bouncing3d.wall import track_geometry
+    wall = 0.008
+    x = simulate(RunConfig(gamma=2.0, duration_s=1.0, seeds=(seed,), wall_distance_m=wall, heading_rad=1.2,
+                           frame_rate_hz=20000))[0]
+    gap = track_geometry(Rod(), {"t_s": x.t_s, "com_m": x.com_m, "quat": x.quat, "wall_distance_m": wall})["gap_d"]
+    touching = np.zeros(x.t_s.size, bool)
+    releases = list(x.wall_release_t_s) + [np.inf] * (len(x.wall_contact_t_s) - len(x.wall_release_t_s))
+    for on, off in zip(x.wall_contact_t_s, releases):
+        touching |= (x.t_s >= on - 1e-9) & (x.t_s < off - 1e-9)
+    assert touching.sum() >= 5 and len(x.wall_contact_t_s) >= 5
+    assert np.abs(gap[touching]).max() < 1e-3
+    assert gap.min() > -1e-3
