@@ -14,6 +14,7 @@ import os
 import sys
 from dataclasses import fields
 
+from rods_common import collision as meet, wall as stay
 from rods_common.cli import guarded, json_text, strict
 from rods_common.files import atomic_path, check_output, refuse_existing
 from rods_common.toml import load_tables
@@ -248,9 +249,7 @@ def cmd_plot(a):
 def cmd_wall(a):
     from .sweep import parse_gammas, executor as sweep_executor
     from .wall import run_wall, summarize_wall
-    angles = parse_gammas(a.angles, "angles", 0.0, 89.999)
-    if a.seeds < 1:
-        raise ValueError(f"seeds must be >= 1, got {a.seeds}")
+    angles = parse_gammas(a.angles, "angles", *stay.ANGLE_RANGE_DEG)     # refined by the release check
     base = _base_config(a, a.gamma, a.duration, [0])
     if a.distance_l is not None:
         from dataclasses import replace
@@ -272,9 +271,7 @@ def cmd_collide(a):
     from dataclasses import replace
     from .collision import RELEASE_TILT_RAD, run_collisions, summarize_collisions
     from .sweep import parse_gammas, executor as sweep_executor
-    angles = parse_gammas(a.angles, "angles", 0.0, 150.0)
-    if not 1 <= a.pairs <= MAX_SEEDS:
-        raise ValueError(f"--pairs must be in [1, {MAX_SEEDS}] (got {a.pairs})")
+    angles = parse_gammas(a.angles, "angles", 0.0, meet.MAX_ANGLE_DEG)
     base = _base_config(a, a.gamma, a.duration, [0, 1])
     if a.tilt_rad is None and base.tilt_rad == 0.0:
         base = replace(base, tilt_rad=RELEASE_TILT_RAD)
@@ -417,7 +414,7 @@ def build_parser() -> argparse.ArgumentParser:
     w.add_argument("--first-seed", type=int, default=0, help="seed of the first rod of each angle (default %(default)s)")
     w.add_argument("--duration", type=float, default=20.0, help="simulated seconds per run")
     w.add_argument("--distance-l", type=float, default=None,
-                   help="start distance of the centres from the wall, in rod lengths (default 1.5)")
+                   help=f"start distance of the centres from the wall, in rod lengths (default {stay.START_DISTANCE_L:g})")
     _add_batch_options(w)
     _add_model_options(w)
     w.set_defaults(func=cmd_wall)
@@ -433,8 +430,8 @@ def build_parser() -> argparse.ArgumentParser:
     co.add_argument("--pairs", type=int, default=8, help="pairs per angle")
     co.add_argument("--first-pair", type=int, default=0, help="index of the first pair of each angle (default %(default)s)")
     co.add_argument("--duration", type=float, default=5.0, help="simulated seconds per pair")
-    co.add_argument("--separation-l", type=float, default=2.0,
-                    help="distance between the released rods' centres, in rod lengths (default 2)")
+    co.add_argument("--separation-l", type=float, default=meet.SEPARATION_L,
+                    help="distance between the released rods' centres, in rod lengths (default %(default)s)")
     co.add_argument("--rod-rod-friction", type=float, default=None,
                     help="Coulomb coefficient of rod on rod (default 0.3, nylon on nylon)")
     _add_batch_options(co)

@@ -31,12 +31,8 @@ from .sweep import run_worlds
 #: Coulomb coefficient of rod on rod: cast nylon 6 against itself, 0.32 dynamic (Shackelford,
 #: Materials Science and Engineering Handbook, CRC 2001, Table 399)
 ROD_ROD_FRICTION = 0.3
-#: default distance between the released rods' centres, in rod lengths
-SEPARATION_L = 2.0
 #: default largest release tilt [rad]
 RELEASE_TILT_RAD = 0.2
-#: the largest approach angle a pair can be released at [deg] (at 180 they never meet)
-MAX_ANGLE_DEG = 150.0
 
 
 def run_name(angle_deg: float, pair: int, rod: int) -> str:
@@ -51,14 +47,12 @@ def starts(angle_deg: float, separation_m: float) -> tuple:
     return ((-d, 0.0, 0.0), (d * math.cos(a), d * math.sin(a), math.pi + a))
 
 
-def worlds(base: RunConfig, angles_deg, pairs, separation_l: float = SEPARATION_L) -> list[tuple]:
+def worlds(base: RunConfig, angles_deg, pairs, separation_l: float = meet.SEPARATION_L) -> list[tuple]:
     """(angle, pair, RunConfig) of every world; ``base`` carries Gamma, duration, rod, tilt and
-    rod_rod_friction (default ROD_ROD_FRICTION)."""
-    if not 1.2 < separation_l <= 20.0:
-        raise ValueError(f"separation_l must be in (1.2, 20] rod lengths, got {separation_l:g}")
-    for a in angles_deg:
-        if not 0.0 <= a <= MAX_ANGLE_DEG:
-            raise ValueError(f"angles must lie in [0, {MAX_ANGLE_DEG:g}] degrees, got {a:g}")
+    rod_rod_friction (default ROD_ROD_FRICTION); the release limits of both twins
+    (rods_common.collision.check_release)."""
+    pairs = list(pairs)
+    meet.check_release(angles_deg, len(pairs), separation_l)
     if base.rod_rod_friction is None:
         base = replace(base, rod_rod_friction=ROD_ROD_FRICTION)
     separation_m = separation_l * base.rod.length_m
@@ -73,7 +67,7 @@ def _work(job):
 
 
 def run_collisions(path: str, base: RunConfig, angles_deg, pairs, executor: Executor,
-                   separation_l: float = SEPARATION_L, overwrite: bool = False, resume: bool = False,
+                   separation_l: float = meet.SEPARATION_L, overwrite: bool = False, resume: bool = False,
                    progress: bool | None = None) -> int:
     """Run every (angle, pair) into ``path``; ``resume`` skips pairs already complete.
     Returns the number of worlds run."""

@@ -22,26 +22,21 @@ from .run import RunConfig, simulate
 from .geometry import end_heights, rod_axis
 from .sweep import run_worlds
 
-#: default distance of the released rods' centres from the wall, in rod lengths
-START_DISTANCE_L = 1.5
-
-
 def run_name(angle_deg: float, seed: int) -> str:
     return f"angle_{angle_deg:.2f}_seed_{seed}"
 
 
 def worlds(base: RunConfig, angles_deg, seeds, rods_per_world: int = 8) -> list[RunConfig]:
     """One RunConfig per (angle, group of seeds); ``base`` carries Gamma, duration, rod and
-    wall_distance_m (default START_DISTANCE_L rod lengths).  With frame turns a world holds
+    wall_distance_m (default rods_common.wall.START_DISTANCE_L rod lengths; the release limits
+    of both twins, rods_common.wall.check_release).  With frame turns a world holds
     one rod (the wall turns with it)."""
     if base.frame_turns:
         rods_per_world = 1
     if base.wall_distance_m is None:
-        base = replace(base, wall_distance_m=START_DISTANCE_L * base.rod.length_m)
-    for a in angles_deg:
-        if not 0.0 <= a < 90.0:
-            raise ValueError(f"angles must lie in [0, 90) degrees, got {a:g}")
+        base = replace(base, wall_distance_m=stay.START_DISTANCE_L * base.rod.length_m)
     seeds = list(seeds)
+    stay.check_release(angles_deg, len(seeds), base.wall_distance_m / base.rod.length_m)
     return [replace(base, heading_rad=math.pi / 2 - math.radians(a), seeds=tuple(seeds[i:i + rods_per_world]))
             for a in angles_deg for i in range(0, len(seeds), rods_per_world)]
 

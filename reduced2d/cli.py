@@ -5,6 +5,7 @@ import argparse
 import sys
 
 
+from rods_common import collision as meet, wall as stay
 from rods_common.cli import error_line, json_text, strict
 from rods_common.files import check_output
 
@@ -104,20 +105,22 @@ def _parser():
                         help="every calibrated noise channel (default) or the axial drive only")
         sp.add_argument("--extrapolate", action="store_true", help="allow Gamma or A_r outside the calibration")
         sp.add_argument("--json", action="store_true", help="print the results as JSON")
-    wall.add_argument("--seeds", type=int, default=8, help="rods per angle (1 to 31)")
+    wall.add_argument("--seeds", type=int, default=8,
+                      help=f"rods per angle (1 to {stay.MAX_RODS}; default %(default)s)")
     wall.add_argument("--duration", type=float, default=20.0,
                       help="simulated seconds per rod, as rods-bounce wall (converted with the calibration's "
                            "t0; default %(default)s)")
-    wall.add_argument("--distance-l", type=float, default=1.5,
-                      help="start distance of the centres from the wall, in rod lengths (default 1.5)")
+    wall.add_argument("--distance-l", type=float, default=stay.START_DISTANCE_L,
+                      help="start distance of the centres from the wall, in rod lengths (default %(default)s)")
     wall.add_argument("--wall-friction", type=float, default=None,
                       help="Coulomb coefficient of the wall (default: the model's)")
-    coll.add_argument("--pairs", type=int, default=8, help="pairs per angle (1 to 400)")
+    coll.add_argument("--pairs", type=int, default=8,
+                      help=f"pairs per angle (1 to {meet.MAX_PAIRS}; default %(default)s)")
     coll.add_argument("--duration", type=float, default=5.0,
                       help="simulated seconds per pair, as rods-bounce collide (converted with the "
                            "calibration's t0; default %(default)s)")
-    coll.add_argument("--separation-l", type=float, default=2.0,
-                      help="distance between the released rods' centres, in rod lengths (default 2)")
+    coll.add_argument("--separation-l", type=float, default=meet.SEPARATION_L,
+                      help="distance between the released rods' centres, in rod lengths (default %(default)s)")
     coll.add_argument("--sample-interval", type=float, default=0.25,
                       help="time between the samples the collisions are measured on (t0; default 0.25)")
     export = sub.add_parser("export", help="the trajectory as GSD, for OVITO, freud and HOOMD's tools")
@@ -181,14 +184,14 @@ def _t0_units(duration_s: float, t0_s: float) -> float:
 
 def _wall(args):
     from .wall import wall_summary
-    angles, model, t0_s = _calibrated_rods(args, 89.999, args.wall_friction)
+    angles, model, t0_s = _calibrated_rods(args, stay.ANGLE_RANGE_DEG[1], args.wall_friction)   # 90 refused by the release check
     return wall_summary(model, args.gamma, angles, args.seeds, _t0_units(args.duration, t0_s), t0_s,
                         distance_l=args.distance_l, seed=args.seed)
 
 
 def _collide(args):
-    from .collision import MAX_ANGLE_DEG, collide_summary
-    angles, model, t0_s = _calibrated_rods(args, MAX_ANGLE_DEG)
+    from .collision import collide_summary
+    angles, model, t0_s = _calibrated_rods(args, meet.MAX_ANGLE_DEG)
     return collide_summary(model, args.gamma, angles, args.pairs, _t0_units(args.duration, t0_s), t0_s,
                            separation_l=args.separation_l, seed=args.seed,
                            sample_interval=args.sample_interval)

@@ -24,10 +24,8 @@ from .state import State
 
 #: distance between the meeting points of neighbouring pairs (d)
 PAIR_SPACING = 200.0
-#: default distance between the two rods' centres at the start, in rod lengths
-SEPARATION_L = 2.0
-#: the largest approach angle (deg)
-MAX_ANGLE_DEG = 150.0
+#: the most pairs one run of an angle holds; more pairs per angle run in further runs
+PAIRS_PER_CONTAINER = 400
 
 
 def meeting_points(n_pairs: int) -> np.ndarray:
@@ -71,33 +69,39 @@ def pair_gap(pos_a, theta_a, pos_b, theta_b, aspect_ratio) -> np.ndarray:
 
 
 def pair_run(model: ModelParams, angle_deg: float, n_pairs: int, t_end: float, t0_s: float,
-             sample_interval: float = 0.25, separation_l: float = SEPARATION_L, seed: int = 0,
+             sample_interval: float = 0.25, separation_l: float = meet.SEPARATION_L, seed: int = 0,
              dt: float | None = None) -> list[dict]:
     """:func:`rods_common.collision.encounter` of each of ``n_pairs`` pairs at one approach
-    angle; ``model`` gives the drive and the aspect ratio (its n_rods and radius are
-    replaced), times in t0 (``t0_s`` seconds each; ``t_end`` and ``sample_interval`` are
-    rounded to whole steps)."""
-    if not 0.0 <= angle_deg <= MAX_ANGLE_DEG:
-        raise ParameterError(f"angles must lie in [0, {MAX_ANGLE_DEG:g}] degrees (got {angle_deg:g})")
-    if not 1 <= n_pairs <= 400:
-        raise ParameterError(f"--pairs must be in [1, 400] (got {n_pairs})")
+    angle (the release limits of both twins, :func:`rods_common.collision.check_release`);
+    ``model`` gives the drive and the aspect ratio (its n_rods and radius are replaced), times
+    in t0 (``t0_s`` seconds each; ``t_end`` and ``sample_interval`` are rounded to whole
+    steps).  The pairs run PAIRS_PER_CONTAINER to a run; run k > 0 of an angle is seeded
+    ``seed + k 2^32``."""
+    meet.check_release([angle_deg], n_pairs, separation_l, ParameterError)
     if not (math.isfinite(t_end) and 1.0 <= t_end <= 1e5):
         raise ParameterError(f"t_end must be in [1, 1e5] t0 (got {t_end:g})")
-    if not 1.2 < separation_l <= 4.0:
-        raise ParameterError(f"--separation-l must be in (1.2, 4] rod lengths (got {separation_l:g})")
-    model = dataclasses.replace(model, n_rods=2 * int(n_pairs), radius=container_radius(int(n_pairs)))
     step = RunParams().dt if dt is None else dt
     t_end = max(1, round(t_end / step)) * step              # whole numbers of steps
     sample_interval = max(1, round(sample_interval / step)) * step
+    out = []
+    for k, first in enumerate(range(0, int(n_pairs), PAIRS_PER_CONTAINER)):
+        n = min(PAIRS_PER_CONTAINER, int(n_pairs) - first)
+        out += _one_container(dataclasses.replace(model, n_rods=2 * n, radius=container_radius(n)), angle_deg,
+                              n, t_end, t0_s, sample_interval, separation_l, seed + k * 2 ** 32, step)
+    return out
+
+
+def _one_container(model, angle_deg, n_pairs, t_end, t0_s, sample_interval, separation_l, seed, step):
+    """The encounters of one run of ``n_pairs`` pairs in one container."""
     run = RunParams(t_end=t_end, seed=seed, dt=step)
-    sim = Simulation(model, run, start_state(int(n_pairs), model.aspect_ratio, angle_deg, separation_l, seed))
+    sim = Simulation(model, run, start_state(n_pairs, model.aspect_ratio, angle_deg, separation_l, seed))
     every = run.steps("sample_interval", sample_interval)
     record = sim.attach(every, PoseRecorder())
     sim.run_to(run.steps("t_end", t_end))
     pos, theta = np.array(record.positions), np.array(record.angles)
     t_s = np.arange(len(pos)) * every * run.dt * t0_s
     out = []
-    for k in range(int(n_pairs)):
+    for k in range(n_pairs):
         a, b = 2 * k, 2 * k + 1
         gap = pair_gap(pos[:, a], theta[:, a], pos[:, b], theta[:, b], model.aspect_ratio)
         out.append(meet.encounter(t_s, gap, np.degrees(theta[:, a]), np.degrees(theta[:, b])))

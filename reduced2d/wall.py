@@ -22,8 +22,9 @@ from .state import State
 #: radius of the container of the wall runs (d): over 100 d along it the wall bends by 5 d
 #: and its normal turns by 0.1 rad
 WALL_RADIUS = 1000.0
-#: default start distance of the centres from the wall, in rod lengths
-START_DISTANCE_L = 1.5
+#: the most rods one run of an angle holds, spread around the wall so far apart (200 d) that
+#: they never meet; more rods per angle run in further runs of this many
+RODS_PER_WALL = 31
 
 
 def start_state(n: int, radius: float, aspect_ratio: float, angle_deg: float, distance_l: float,
@@ -54,24 +55,30 @@ def geometry(pos, theta, radius, aspect_ratio) -> dict:
 
 
 def wall_run(model: ModelParams, angle_deg: float, n_rods: int, t_end: float, t0_s: float,
-             sample_interval: float = 0.3, distance_l: float = START_DISTANCE_L, seed: int = 0,
+             sample_interval: float = 0.3, distance_l: float = stay.START_DISTANCE_L, seed: int = 0,
              dt: float | None = None) -> list[dict]:
     """:func:`rods_common.wall.encounter` of each of ``n_rods`` rods with the wall at one angle
-    of incidence; ``model`` gives the drive and the aspect ratio (its n_rods and radius are
-    replaced), times in t0 (``t0_s`` seconds each)."""
-    if not 0.0 <= angle_deg < 90.0:
-        raise ParameterError(f"angles must lie in [0, 90) degrees (got {angle_deg:g})")
-    if not 1 <= n_rods <= 31:
-        raise ParameterError(f"--seeds must be in [1, 31] (got {n_rods}): the rods share one wall")
+    of incidence (the release limits of both twins, :func:`rods_common.wall.check_release`);
+    ``model`` gives the drive and the aspect ratio (its n_rods and radius are replaced), times
+    in t0 (``t0_s`` seconds each).  The rods run RODS_PER_WALL to a run; run k > 0 of an angle
+    is seeded ``seed + k 2^32``."""
+    stay.check_release([angle_deg], n_rods, distance_l, ParameterError)
     if not (math.isfinite(t_end) and 1.0 <= t_end <= 1e7):
         raise ParameterError(f"t_end must be in [1, 1e7] t0 (got {t_end:g})")
-    if not 1.0 < distance_l <= 10.0:
-        raise ParameterError(f"--distance-l must be in (1, 10] rod lengths (got {distance_l:g})")
-    model = dataclasses.replace(model, n_rods=int(n_rods), radius=WALL_RADIUS)
     step = RunParams().dt if dt is None else dt
     t_end = max(1, round(t_end / step)) * step              # a whole number of steps
+    out = []
+    for k, first in enumerate(range(0, int(n_rods), RODS_PER_WALL)):
+        n = min(RODS_PER_WALL, int(n_rods) - first)
+        out += _one_wall(dataclasses.replace(model, n_rods=n, radius=WALL_RADIUS), angle_deg, t_end, t0_s,
+                         sample_interval, distance_l, seed + k * 2 ** 32, step)
+    return out
+
+
+def _one_wall(model, angle_deg, t_end, t0_s, sample_interval, distance_l, seed, step) -> list[dict]:
+    """The encounters of one run of ``model.n_rods`` rods around the wall of radius WALL_RADIUS."""
     run = RunParams(t_end=t_end, seed=seed, dt=step)
-    state = start_state(int(n_rods), WALL_RADIUS, model.aspect_ratio, angle_deg, distance_l, seed)
+    state = start_state(model.n_rods, WALL_RADIUS, model.aspect_ratio, angle_deg, distance_l, seed)
     sim = Simulation(model, run, state)
     every = run.steps("sample_interval", sample_interval)
     record = sim.attach(every, PoseRecorder())
@@ -80,7 +87,7 @@ def wall_run(model: ModelParams, angle_deg: float, n_rods: int, t_end: float, t0
     g = geometry(np.array(pos), np.array(theta), WALL_RADIUS, model.aspect_ratio)
     t_s = np.arange(len(pos)) * every * run.dt * t0_s
     return [stay.encounter(t_s, g["gap_d"][:, i], g["centre_distance_d"][:, i], g["heading_deg"][:, i],
-                           model.aspect_ratio) for i in range(int(n_rods))]
+                           model.aspect_ratio) for i in range(model.n_rods)]
 
 
 def wall_summary(model: ModelParams, gamma, angles_deg, n_rods: int, t_end: float, t0_s: float,

@@ -22,6 +22,28 @@ CHANGE_EDGES_DEG = tuple(range(0, 181, 20))
 #: bins of the approach angle [deg]
 APPROACH_EDGES_DEG = (0, 30, 60, 90, 120, 150, 180)
 
+#: The release of the collision experiment, one for its 3D and 2D twins: the two rods'
+#: centres start SEPARATION_L rod lengths apart (in SEPARATION_L_RANGE, lower end excluded),
+#: at rest, aimed at one meeting point at an approach angle in [0, MAX_ANGLE_DEG] (at 180 they
+#: never meet), at most MAX_PAIRS pairs per angle.
+SEPARATION_L = 2.0
+SEPARATION_L_RANGE = (1.2, 4.0)
+MAX_ANGLE_DEG = 150.0
+MAX_PAIRS = 10000
+
+
+def check_release(angles_deg=(), n_pairs: int = 1, separation_l: float = SEPARATION_L,
+                  error=ValueError) -> None:
+    """``error`` (a ValueError) naming the parameter unless both twins can release these pairs."""
+    for a in angles_deg:
+        if not 0.0 <= a <= MAX_ANGLE_DEG:
+            raise error(f"angles must lie in [0, {MAX_ANGLE_DEG:g}] degrees (got {a:g})")
+    if not 1 <= n_pairs <= MAX_PAIRS:
+        raise error(f"pairs must be in [1, {MAX_PAIRS}] (got {n_pairs})")
+    lo, hi = SEPARATION_L_RANGE
+    if not (np.isfinite(separation_l) and lo < separation_l <= hi):
+        raise error(f"separation_l must be in ({lo:g}, {hi:g}] rod lengths (got {separation_l:g})")
+
 
 def wrap_deg(angle):
     """Angle(s) wrapped into (-180, 180] [deg]."""

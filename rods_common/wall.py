@@ -22,6 +22,29 @@ CLIMB_D = 0.5
 #: bins of the heading on leaving [deg]
 ANGLE_EDGES_DEG = tuple(range(0, 181, 20))
 
+#: The release of the wall experiment, one for its 3D and 2D twins: the rods' centres start
+#: START_DISTANCE_L rod lengths from the wall (in DISTANCE_L_RANGE, lower end excluded), at
+#: rest, heading at an angle of incidence in ANGLE_RANGE_DEG (upper end excluded), at most
+#: MAX_RODS rods per angle.
+START_DISTANCE_L = 1.5
+DISTANCE_L_RANGE = (1.0, 10.0)
+ANGLE_RANGE_DEG = (0.0, 90.0)
+MAX_RODS = 10000
+
+
+def check_release(angles_deg=(), n_rods: int = 1, distance_l: float = START_DISTANCE_L,
+                  error=ValueError) -> None:
+    """``error`` (a ValueError) naming the parameter unless both twins can release these rods."""
+    lo, hi = ANGLE_RANGE_DEG
+    for a in angles_deg:
+        if not lo <= a < hi:
+            raise error(f"angles must lie in [{lo:g}, {hi:g}) degrees (got {a:g})")
+    if not 1 <= n_rods <= MAX_RODS:
+        raise error(f"the rods per angle (seeds) must be in [1, {MAX_RODS}] (got {n_rods})")
+    lo, hi = DISTANCE_L_RANGE
+    if not (math.isfinite(distance_l) and lo < distance_l <= hi):
+        raise error(f"distance_l must be in ({lo:g}, {hi:g}] rod lengths (got {distance_l:g})")
+
 
 def first_stay(touching, left):
     """(k0, k1, ended) of the first stay in frames with the boolean series ``touching`` and

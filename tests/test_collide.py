@@ -142,7 +142,7 @@ def test_noiseless_crossing_rods_turn_into_one_travelling_pair():
 
 
 def test_rods_collective_collide_refuses_bad_input():
-    for args, flag in ((["--angles", "0,170"], "angles"), (["--pairs", "0"], "--pairs"),
+    for args, flag in ((["--angles", "0,170"], "angles"), (["--pairs", "0"], "pairs"),
                        (["--duration", "0"], "--duration")):
         done = subprocess.run([sys.executable, "-m", "reduced2d", "collide", "--gamma", "2", *args],
                               capture_output=True, text=True)
@@ -326,3 +326,18 @@ def test_2d_pairs_turn_in_collisions_as_the_3d_rods_do():
     chi2_old, _ = _turn_chi2(rows_3d, friction_rotational=old,
                              torque_variance=model.torque_variance * (old / model.friction_rotational) ** 2)
     assert chi2_old > CHI2_6DOF_P001
+
+
+def test_the_collision_twins_refuse_the_same_releases_in_one_check():
+    """The release limits of the collision experiment are defined once (rods_common.collision)
+    and both twins refuse outside them with the parameter's name."""
+    from rods_common import collision as meet
+    from bouncing3d.collision import worlds
+    from bouncing3d.run import RunConfig
+    base = RunConfig(gamma=2.0, duration_s=1.0, seeds=(0, 1))
+    for angles, n, separation_l, name in (([151.0], 1, 2.0, "angles"), ([0.0], 0, 2.0, "pairs"),
+                                          ([0.0], meet.MAX_PAIRS + 1, 2.0, "pairs"), ([0.0], 1, 4.5, "separation_l")):
+        with pytest.raises(ValueError, match=name):
+            coll2d.pair_run(ModelParams(), angles[0], n, 10.0, 0.022, separation_l=separation_l)
+        with pytest.raises(ValueError, match=name):
+            worlds(base, angles, range(n), separation_l)

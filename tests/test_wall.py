@@ -192,3 +192,29 @@ def test_the_recorded_wall_gap_is_zero_while_the_world_reports_a_wall_contact(se
     assert touching.sum() >= 5 and len(x.wall_contact_t_s) >= 5
     assert np.abs(gap[touching]).max() < 1e-3
     assert gap.min() > -1e-3
+
+
+def test_the_twins_refuse_the_same_releases_in_one_check():
+    """The release limits of the wall experiment are defined once (rods_common.wall) and both
+    twins refuse outside them with the parameter's name."""
+    from dataclasses import replace
+    from bouncing3d.run import RunConfig
+    from bouncing3d.wall import worlds
+    base = RunConfig(gamma=2.0, duration_s=1.0)
+    for angles, n, distance_l, name in (([90.0], 1, 1.5, "angles"), ([0.0], 0, 1.5, "seeds"),
+                                        ([0.0], stay.MAX_RODS + 1, 1.5, "seeds"), ([0.0], 1, 1.0, "distance_l")):
+        with pytest.raises(ValueError, match=name):
+            wall2d.wall_run(ModelParams(), angles[0], n, 10.0, 0.022, distance_l=distance_l)
+        with pytest.raises(ValueError, match=name):
+            worlds(replace(base, wall_distance_m=distance_l * base.rod.length_m), angles, range(n))
+
+
+def test_more_rods_per_angle_than_one_wall_holds_run_in_further_walls():
+    """40 rods per angle (a 3D wall file may hold them) run as 31 + 9, the first 31 as a run
+    of 31 alone, the next ones seeded apart."""
+    model = ModelParams(drive_mean=0.05, drive_variance=0.01, friction=1.0)
+    forty = wall2d.wall_run(model, 20.0, 40, 150.0, 0.022, seed=3)
+    first = wall2d.wall_run(model, 20.0, wall2d.RODS_PER_WALL, 150.0, 0.022, seed=3)
+    assert len(forty) == 40 and forty[:31] == first
+    assert all(e["touched"] for e in forty)
+    assert forty[31:] != first[:9]
