@@ -467,37 +467,11 @@ class PlateWorld:
         """
         return self._contacts_with(self.plate)
 
-    def plate_contacts(self):
-        """The rod-plate contacts after the last step, grouped by rod, in one pass:
-        (points, forces, penetration, near): ``points[i]`` and ``forces[i]``, the touching
-        points [m] (3-tuples) and normal forces [N] of rod i (as :meth:`contacts`; only rods
-        that touch are keys), ``penetration[i]`` its deepest penetration [m] (> 0 only) among
-        them, and ``near`` the set of rods with any point in their manifold with the plate
-        (touching or within the contact breaking threshold)."""
-        points, forces, penetration, near = {}, {}, {}, set()
-        s, index, plate = self.s, self._index, self.plate
-        for cp in pb.getContactPoints(physicsClientId=self.cid):
-            if cp[1] == plate:
-                i, p = index.get(cp[2]), cp[6]
-            elif cp[2] == plate:
-                i, p = index.get(cp[1]), cp[5]
-            else:
-                continue
-            if i is None:
-                continue
-            near.add(i)
-            f = cp[9]
-            if f <= 0.0:
-                continue
-            if i in points:
-                points[i].append((p[0] / s, p[1] / s, p[2] / s))
-                forces[i].append(f / s)
-            else:
-                points[i], forces[i] = [(p[0] / s, p[1] / s, p[2] / s)], [f / s]
-            depth = -(cp[8] / s)
-            if depth > penetration.get(i, 0.0):
-                penetration[i] = depth
-        return points, forces, penetration, near
+    def plate_manifold(self):
+        """Every point of the rods' contact manifolds with the plate after the last step
+        (touching or within the contact breaking threshold), as :meth:`contacts` gives the
+        touching ones: (rod index, point [m], signed distance [m], normal force [N] >= 0)."""
+        return self._contacts_with(self.plate, touching=False)
 
     def wall_contacts(self):
         """As :meth:`contacts`, for the rods' contacts with the wall (none without one)."""
@@ -510,15 +484,16 @@ class PlateWorld:
                                      physicsClientId=self.cid)
         return min([cp[8] / self.s for cp in points], default=up_to_m)
 
-    def _contacts_with(self, body: int, only: bool = False):
-        """Touching contacts between ``body`` and the rods; ``only``: ask Bullet for that
-        body's points alone (the plate's are nearly all of them, so it takes the list)."""
+    def _contacts_with(self, body: int, only: bool = False, touching: bool = True):
+        """Touching contacts (``touching``; else every manifold point) between ``body`` and the
+        rods; ``only``: ask Bullet for that body's points alone (the plate's are nearly all of
+        them, so it takes the list)."""
         out = []
         s, index = self.s, self._index
         points = pb.getContactPoints(bodyA=body, physicsClientId=self.cid) if only \
             else pb.getContactPoints(physicsClientId=self.cid)
         for cp in points:
-            if cp[9] <= 0.0:
+            if touching and cp[9] <= 0.0:
                 continue
             if cp[1] == body:
                 i, p = index.get(cp[2]), cp[6]

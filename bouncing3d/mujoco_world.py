@@ -253,6 +253,10 @@ class MujocoPlateWorld:
         """Touching rod-plate contacts of the last step: (rod index, contact point [m]
         (3-tuple, midway between the surfaces), signed distance [m], normal force [N]) for
         the points that carried a normal force."""
+        return [c for c in self.plate_manifold() if c[3] > 0.0]
+
+    def plate_manifold(self):
+        """Every rod-plate contact of the last step, as :meth:`contacts` (normal force >= 0)."""
         d = self.data
         n = d.ncon
         if n == 0:
@@ -261,22 +265,11 @@ class MujocoPlateWorld:
         forces = d.efc_force[c.efc_address[:n]]
         rods = self._rod_geoms(c.geom[:n])
         out = []
-        for k in np.flatnonzero(forces > 0.0):
+        for k in range(n):
             p = c.pos[k]
             out.append((self._geom_rod[int(rods[k])], (float(p[0]), float(p[1]), float(p[2])),
-                        float(c.dist[k]), float(forces[k])))
+                        float(c.dist[k]), max(float(forces[k]), 0.0)))
         return out
-
-    def plate_contacts(self):
-        """As :meth:`bouncing3d.bullet.PlateWorld.plate_contacts`; ``near``: the rods with a
-        contact in the last step."""
-        points, forces, penetration = {}, {}, {}
-        for i, pos, dist, fn in self.contacts():
-            points.setdefault(i, []).append(pos)
-            forces.setdefault(i, []).append(fn)
-            if -dist > penetration.get(i, 0.0):
-                penetration[i] = -dist
-        return points, forces, penetration, set(self._in_contact)
 
     def _rod_geoms(self, pairs) -> np.ndarray:
         """The rod's geom of each contact (n, 2) -> (n,): MuJoCo orders a pair's geoms its own way."""

@@ -28,7 +28,18 @@ class PlateContacts:
     the contact breaking threshold)."""
 
     def __init__(self, world: PlateWorld):
-        self.points, self.forces, self.penetration, self.near = world.plate_contacts()
+        self.points, self.forces, self.penetration, self.near = {}, {}, {}, set()
+        for i, point, dist, force in world.plate_manifold():
+            self.near.add(i)
+            if force <= 0.0:
+                continue
+            if i in self.points:
+                self.points[i].append(point)
+                self.forces[i].append(force)
+            else:
+                self.points[i], self.forces[i] = [point], [force]
+            if -dist > self.penetration.get(i, 0.0):
+                self.penetration[i] = -dist
 
 
 class Penetration:
