@@ -15,7 +15,6 @@ same as the 2D model's.
 from __future__ import annotations
 
 import math
-import os
 from concurrent.futures import Executor
 from dataclasses import replace
 
@@ -26,7 +25,7 @@ from rods_common import collision as meet
 from . import io
 from .geometry import rod_axis
 from .run import RunConfig, simulate
-from .sweep import run_worlds
+from .sweep import run_experiment
 
 #: Coulomb coefficient of rod on rod: cast nylon 6 against itself, 0.32 dynamic (Shackelford,
 #: Materials Science and Engineering Handbook, CRC 2001, Table 399)
@@ -75,12 +74,6 @@ def run_collisions(path: str, base: RunConfig, angles_deg, pairs, executor: Exec
     config = {"kind": "collision", "base": replace(todo[0][2], seeds=(0, 1), starts=None).to_dict(),
               "angles_deg": [float(a) for a in angles_deg], "pairs": [int(k) for k in pairs],
               "separation_l": float(separation_l)}
-    if resume and os.path.exists(path):
-        io.check_resume(path, config)
-        done = io.completed(path)
-        todo = [w for w in todo if not all(run_name(w[0], w[1], r) in done for r in (0, 1))]
-    else:
-        io.create(path, "collision", config, overwrite=overwrite)
 
     def write(done):
         angle, pair, w, results = done
@@ -88,8 +81,8 @@ def run_collisions(path: str, base: RunConfig, angles_deg, pairs, executor: Exec
             io.append_run(path, w.gamma, r, name=run_name(angle, pair, rod),
                           attrs={"angle_deg": angle, "pair": pair, "rod": rod})
 
-    run_worlds(executor, _work, todo, write, progress, unit="pair")
-    return len(todo)
+    return run_experiment(path, "collision", config, todo, lambda w: [run_name(w[0], w[1], r) for r in (0, 1)],
+                          _work, write, executor, overwrite, resume, progress, unit="pair")
 
 
 def _heading_and_tilt(quat):

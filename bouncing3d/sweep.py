@@ -64,10 +64,22 @@ def run_worlds(executor: Executor, work, jobs, write, progress: bool | None = No
             bar.update(1)
 
 
-def _write_sweep_world(path: str, done) -> None:
-    gamma, results = done
-    for r in results:
-        io.append_run(path, gamma, r)
+def run_experiment(path: str, kind: str, config: dict, jobs, names, work, write, executor: Executor,
+                   overwrite: bool = False, resume: bool = False, progress: bool | None = None,
+                   unit: str = "world", free=("seeds",)) -> int:
+    """The one harness of the 3D experiments (sweep, wall, collisions): create the file of
+    ``kind`` with ``config`` (refused if it exists, unless ``overwrite``), or with ``resume``
+    check that an existing one holds runs of this configuration (``io.check_resume``, the base
+    keys ``free`` may differ) and drop the jobs whose runs (``names(job)``, their group names)
+    are all complete; then :func:`run_worlds`.  Returns the number of jobs run."""
+    if resume and os.path.exists(path):
+        io.check_resume(path, config, free=free)
+        done = io.completed(path)
+        jobs = [j for j in jobs if not all(n in done for n in names(j))]
+    else:
+        io.create(path, kind, config, overwrite=overwrite)
+    run_worlds(executor, work, jobs, write, progress, unit=unit)
+    return len(jobs)
 
 
 def run_sweep(path: str, base: RunConfig, gammas, seeds, rods_per_world: int = 8,
@@ -75,21 +87,20 @@ def run_sweep(path: str, base: RunConfig, gammas, seeds, rods_per_world: int = 8
               resume: bool = False, progress: bool | None = None) -> int:
     """Run every (Gamma, seed) and write them into ``path``.  Returns the number
     of worlds run.  ``resume`` skips runs already complete in an existing file."""
-    worlds = plan(base, gammas, seeds, rods_per_world)
     config = {"kind": "sweep", "base": base.to_dict(), "gammas": list(map(float, gammas)),
               "seeds": list(map(int, seeds)), "rods_per_world": rods_per_world}
-    if resume and os.path.exists(path):
-        io.check_resume(path, config, free=("gamma", "seeds"))
-        done = io.completed(path)
-        worlds = [w for w in worlds
-                  if not all(io.run_name(w.gamma, s) in done for s in w.seeds)]
-    else:
-        io.create(path, "sweep", config, overwrite=overwrite)
+
+    def write(done):
+        gamma, results = done
+        for r in results:
+            io.append_run(path, gamma, r)
+
     own = executor is None
     ex = default_executor() if own else executor
     try:
-        run_worlds(ex, _work, worlds, lambda done: _write_sweep_world(path, done), progress)
+        return run_experiment(path, "sweep", config, plan(base, gammas, seeds, rods_per_world),
+                              lambda w: [io.run_name(w.gamma, s) for s in w.seeds], _work, write, ex,
+                              overwrite, resume, progress, free=("gamma", "seeds"))
     finally:
         if own:
             ex.shutdown(cancel_futures=True)
-    return len(worlds)

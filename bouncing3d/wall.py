@@ -9,7 +9,6 @@ measure of a stay is :mod:`rods_common.wall`, the same as the 2D model's.
 from __future__ import annotations
 
 import math
-import os
 from concurrent.futures import Executor
 from dataclasses import replace
 
@@ -20,7 +19,7 @@ from rods_common import wall as stay
 from . import io
 from .run import RunConfig, simulate
 from .geometry import end_heights, rod_axis
-from .sweep import run_worlds
+from .sweep import run_experiment
 
 def run_name(angle_deg: float, seed: int) -> str:
     return f"angle_{angle_deg:.2f}_seed_{seed}"
@@ -57,12 +56,6 @@ def run_wall(path: str, base: RunConfig, angles_deg, seeds, executor: Executor, 
     todo = worlds(base, angles_deg, seeds, rods_per_world)
     config = {"kind": "wall", "base": replace(todo[0], heading_rad=None, seeds=(0,)).to_dict(),
               "angles_deg": [float(a) for a in angles_deg], "seeds": [int(s) for s in seeds]}
-    if resume and os.path.exists(path):
-        io.check_resume(path, config)
-        done = io.completed(path)
-        todo = [w for w in todo if not all(run_name(angle_of(w), s) in done for s in w.seeds)]
-    else:
-        io.create(path, "wall", config, overwrite=overwrite)
 
     def write(done):
         w, results = done
@@ -70,8 +63,8 @@ def run_wall(path: str, base: RunConfig, angles_deg, seeds, executor: Executor, 
             io.append_run(path, w.gamma, r, name=run_name(angle_of(w), r.seed),
                           attrs={"angle_deg": angle_of(w), "wall_distance_m": w.wall_distance_m})
 
-    run_worlds(executor, _work, todo, write, progress)
-    return len(todo)
+    return run_experiment(path, "wall", config, todo, lambda w: [run_name(angle_of(w), s) for s in w.seeds],
+                          _work, write, executor, overwrite, resume, progress)
 
 
 def track_geometry(rod, run: dict) -> dict:

@@ -161,3 +161,28 @@ def test_scan_writes_one_sweep_per_variant_and_the_table(tmp_path, capsys):
     assert sorted(p.name for p in out.iterdir()) == ["e0.7_s0.01.h5", "e0.8_s0.01.h5", "scan.json"]
     assert main(["scan", "--restitutions", "1.5", "--outdir", str(out)]) == 2
     assert "restitution must be in [0, 1]" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("kind", ["wall", "collision"])
+def test_the_wall_and_collision_experiments_resume_what_is_missing_and_refuse_other_settings(tmp_path, kind):
+    """The one harness of the 3D experiments (sweep.run_experiment): a run group left
+    incomplete is run again on --resume, and only it; a resume with other settings is refused."""
+    from dataclasses import replace
+    from bouncing3d import collision, wall
+    base = RunConfig(gamma=2.0, duration_s=0.1)
+    out = str(tmp_path / f"{kind}.h5")
+
+    def run(resume, b=base):
+        with ThreadPoolExecutor(1) as ex:
+            if kind == "wall":
+                return wall.run_wall(out, b, [0.0, 40.0], range(2), ex, resume=resume, progress=False)
+            return collision.run_collisions(out, replace(b, seeds=(0, 1)), [0.0, 90.0], range(2), ex,
+                                            resume=resume, progress=False)
+    assert run(False) == 4
+    name = wall.run_name(40.0, 1) if kind == "wall" else collision.run_name(90.0, 1, 0)
+    with h5py.File(out, "a") as f:
+        f["runs"][name].attrs["complete"] = False
+    assert run(True) == 1
+    assert name in io.completed(out) and len(io.completed(out)) == (4 if kind == "wall" else 8)
+    with pytest.raises(ValueError, match="other settings"):
+        run(True, replace(base, duration_s=0.2))
