@@ -2,8 +2,9 @@
 # Mutation score of the modules that decide what the project reports, each against its fast tests.
 #   tools/mutation.sh                 every module below
 #   tools/mutation.sh reproduction/claims.py   one module (its tests from the table)
-# Each module is mutated in a fresh copy of the tree (mutmut, the test extra), so the work tree is
-# never touched; prints one line per module: killed / (mutants with tests) and the score.
+# Each module is mutated in a fresh copy of the tree (mutmut, the dev extra), so the work tree is
+# never touched; prints one line per module: killed / (mutants with tests) and the score.  With
+# MUTATION_OUT=DIR the surviving mutants of each module (their diffs) are kept in DIR/<module>.txt.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 declare -A TESTS=(
@@ -20,6 +21,8 @@ declare -A TESTS=(
   [calibration/fit.py]="tests/test_calibration_synthetic.py"
   [calibration/targets.py]="tests/test_calibration_synthetic.py"
   [bouncing3d/stats.py]="tests/test_bouncing3d_stats.py"
+  [bouncing3d/observers.py]="tests/test_bouncing3d_engine.py tests/test_bouncing3d_impacts.py"
+  [bouncing3d/actuators.py]="tests/test_bouncing3d_engine.py tests/test_bouncing3d_roughness.py tests/test_bouncing3d_isotropy.py"
   [rods_common/wall.py]="tests/test_wall.py"
   [rods_common/collision.py]="tests/test_collide.py"
 )
@@ -47,5 +50,10 @@ print(f"{sys.argv[2]}: {s['killed']} / {tested} killed = {100 * s['killed'] / ma
       f" (survived {s['survived']}, timeout {s['timeout']}, suspicious {s['suspicious']}"
       f" (slower than the clean run: a loaded machine), segfault {s['segfault']}, no tests {s['no_tests']})")
 PY
+  if [ -n "${MUTATION_OUT:-}" ]; then
+    mkdir -p "$MUTATION_OUT"
+    (cd "$work" && for m in $(mutmut results 2>/dev/null | awk -F: '/: survived/ {print $1}'); do
+       echo "== $m"; mutmut show "$m" 2>/dev/null; done) > "$MUTATION_OUT/${module//\//_}.txt" || true
+  fi
   rm -rf "$work"
 done
