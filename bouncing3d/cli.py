@@ -15,7 +15,7 @@ import sys
 from dataclasses import fields
 
 from rods_common import collision as meet, wall as stay
-from rods_common.cli import guarded, json_text, strict
+from rods_common.cli import flags, guarded, json_text, strict
 from rods_common.files import atomic_path, check_output, refuse_existing
 from rods_common.toml import load_tables
 
@@ -488,12 +488,13 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
-    a = build_parser().parse_args(argv)
+    parser = build_parser()
+    a = parser.parse_args(argv)
 
     def body():
         _check_counts(a)
         a.func(a)
-    return guarded(f"rods-bounce {a.cmd}", body, (ValueError, OSError, RunError))
+    return guarded(f"rods-bounce {a.cmd}", body, (ValueError, OSError, RunError), flags(parser))
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -17,7 +17,7 @@ import os
 import shlex
 import sys
 
-from rods_common.cli import error_line, json_text, strict
+from rods_common.cli import error_line, flags, json_text, strict
 from rods_common.files import check_output, refuse_existing
 
 FIT_FREE = ("F", "V", "gamma_friction", "tau_noise")
@@ -368,14 +368,15 @@ def cmd_plot(a):
 
 def main(argv=None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
-    a = _parser().parse_args(argv)
+    parser = _parser()
+    a = parser.parse_args(argv)
     a.argv = argv
     try:
         {"run": cmd_run, "show": cmd_show, "plot": cmd_plot, "closure": cmd_closure,
          "wall-compare": cmd_wall_compare, "collide-compare": cmd_collide_compare,
          "collective-compare": cmd_collective_compare}[a.command](a)
     except (ValueError, FileExistsError, FileNotFoundError, OSError) as e:
-        print(f"rods-calibrate {a.command}: error: {error_line(e)}", file=sys.stderr)
+        print(f"rods-calibrate {a.command}: error: {error_line(e, flags(parser))}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print(f"rods-calibrate {a.command}: interrupted; the files written so far are kept", file=sys.stderr)

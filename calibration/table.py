@@ -98,11 +98,11 @@ def _versions():
 
 
 def _check_taus(taus_s, tracks, units):
-    """ValueError in seconds, naming --taus, unless every tau fits the tracks."""
+    """ValueError in seconds, naming taus, unless every tau fits the tracks."""
     frame_s = units.to_si(tracks.dt, "time")
     longest_s = frame_s * (min(len(p) for p in tracks.positions) // 5)
     if min(taus_s) < frame_s * 0.5 or max(taus_s) > longest_s:
-        raise ValueError(f"--taus must lie in [{frame_s:.3g}, {longest_s:.4g}] s for these 3D "
+        raise ValueError(f"taus must lie in [{frame_s:.3g}, {longest_s:.4g}] s for these 3D "
                          f"tracks (a frame to a fifth of a run; got {list(taus_s)})")
 
 

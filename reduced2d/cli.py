@@ -6,7 +6,7 @@ import sys
 
 
 from rods_common import collision as meet, wall as stay
-from rods_common.cli import error_line, json_text, strict
+from rods_common.cli import error_line, flags, json_text, strict
 from rods_common.files import check_output
 
 from . import config as cfg
@@ -41,8 +41,8 @@ def _parser():
     sub = p.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="a new run from random initial positions")
     run.add_argument("--config", help="TOML file with [model] and [run] tables")
-    for flags, (_, key, typ, help_) in OVERRIDES.items():
-        run.add_argument(*flags, dest=key, type=typ, default=None, help=help_)
+    for names, (_, key, typ, help_) in OVERRIDES.items():
+        run.add_argument(*names, dest=key, type=typ, default=None, help=help_)
     run.add_argument("--gamma", type=float, default=None,
                      help="take the drive at this Gamma (and the run's aspect ratio) from a "
                           "calibration (interpolated; explicit flags still win)")
@@ -251,7 +251,8 @@ def _set_threads(n):
 
 
 def main(argv=None):
-    args = _parser().parse_args(argv)
+    parser = _parser()
+    args = parser.parse_args(argv)
     try:
         if args.command == "run":
             _set_threads(args.threads)
@@ -313,10 +314,10 @@ def main(argv=None):
         return 130
     except (ParameterError, FileExistsError, trajectory.NotOurFileError, SimulationError,
             drive_table.CalibrationError) as err:
-        print(f"{PROG} {args.command}: error: {err}", file=sys.stderr)
+        print(f"{PROG} {args.command}: error: {error_line(err, flags(parser))}", file=sys.stderr)
         return 2
     except OSError as err:                  # the file system refused: name the path
-        print(f"{PROG} {args.command}: error: {error_line(err)}", file=sys.stderr)
+        print(f"{PROG} {args.command}: error: {error_line(err, flags(parser))}", file=sys.stderr)
         return 2
     _print(result, args.json)
     return 0

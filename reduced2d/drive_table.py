@@ -226,7 +226,7 @@ class DriveTable:
         ``extrapolate`` (then linear from the two end rows, clipped at 0 for F and the
         variances and at 1e-3 of the smallest value for the frictions and the noise time)."""
         if not _number(gamma) or not 0.0 <= gamma <= 10.0:
-            raise CalibrationError(f"--gamma must be a number in [0, 10] (got {gamma!r})")
+            raise CalibrationError(f"gamma must be a number in [0, 10] (got {gamma!r})")
         if not _number(aspect_ratio):
             raise CalibrationError(f"aspect_ratio must be a number (got {aspect_ratio!r})")
         if noise not in NOISE_CHOICES:

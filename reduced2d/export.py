@@ -48,7 +48,7 @@ def write_gsd(path, out, every: int = 1, overwrite: bool = False) -> int:
     number of frames written. The file appears only when complete."""
     import gsd.hoomd
     if every < 1:
-        raise ParameterError(f"--every must be >= 1 (got {every})")
+        raise ParameterError(f"every must be >= 1 (got {every})")
     refuse_existing(out, overwrite)
     with trajectory.Trajectory(path) as traj, atomic_path(out) as tmp:
         model, steps = traj.model, traj.steps

@@ -31,7 +31,7 @@ def use_threads(n: int, clamp: bool = False):
     if clamp:
         n = max(1, min(int(n), cores))
     if not 1 <= n <= cores:
-        raise ParameterError(f"--threads must be in [1, {cores}] (got {n})")
+        raise ParameterError(f"threads must be in [1, {cores}] (got {n})")
     numba.set_num_threads(n)
 MAX_CHUNK = 20000          # steps between two calls of run_to's progress (and interrupt checks)
 

@@ -7,7 +7,7 @@ import os
 import sys
 
 from reduced2d.drive_table import CalibrationError
-from rods_common.cli import error_line, json_text, strict
+from rods_common.cli import error_line, flags, json_text, strict
 from rods_common.files import check_output
 from reduced2d.params import ParameterError
 
@@ -61,14 +61,15 @@ def run(args) -> list:
 
 
 def main(argv=None) -> int:
-    args = _parser().parse_args(argv)
+    parser = _parser()
+    args = parser.parse_args(argv)
     try:
         found = run(args)
     except KeyboardInterrupt:
         print("rods-reproduce: interrupted; every finished step is kept and a rerun resumes", file=sys.stderr)
         return 130
     except (ParameterError, CalibrationError, FileExistsError, ValueError, OSError) as err:
-        print(f"rods-reproduce: error: {error_line(err)}", file=sys.stderr)
+        print(f"rods-reproduce: error: {error_line(err, flags(parser))}", file=sys.stderr)
         return 2
     if args.json:
         print(json_text(found))

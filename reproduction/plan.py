@@ -143,16 +143,16 @@ def load(path) -> dict:
         with open(path) as f:
             plan = json.load(f)
     except OSError as err:
-        raise ParameterError(f"--plan: cannot read {path} ({err.strerror})") from None
+        raise ParameterError(f"plan {path} cannot be read ({err.strerror})") from None
     except ValueError:
-        raise ParameterError(f"--plan: {path} is not JSON") from None
+        raise ParameterError(f"plan {path} is not JSON") from None
     need = set(full())
     if not isinstance(plan, dict) or not need <= set(plan):
         missing = sorted(need - set(plan)) if isinstance(plan, dict) else sorted(need)
-        raise ParameterError(f"--plan: {path} is not a plan (missing {', '.join(missing)})")
+        raise ParameterError(f"plan {path} is not a plan (missing {', '.join(missing)})")
     problem = check(plan)
     if problem:
-        raise ParameterError(f"--plan: {path}: {problem}")
+        raise ParameterError(f"plan {path}: {problem}")
     return plan
 
 

@@ -49,18 +49,44 @@ def json_text(obj, indent: int = 1) -> str:
     return json.dumps(_plain(obj), indent=indent, allow_nan=False, default=str)
 
 
-def error_line(err: BaseException) -> str:
+def flags(parser: argparse.ArgumentParser) -> dict:
+    """{parameter (an option's dest): its first long flag} over ``parser`` and its subcommands."""
+    out = {}
+    for p in subparsers(parser):
+        for action in p._actions:
+            long = [o for o in action.option_strings if o.startswith("--")]
+            if long and action.dest not in out:
+                out[action.dest] = long[0]
+    return out
+
+
+def error_line(err: BaseException, flags_of=None) -> str:
     """One line for an error: the first line of its message (h5py's hold several), with the
-    path a file-system error names."""
+    path a file-system error names.  Libraries name the parameter a message is about (its
+    first word); with ``flags_of`` ({parameter: flag}, :func:`flags`) the command's flag is
+    printed for it (and the parameter's name beside it where the two differ)."""
+    import re
     where = getattr(err, "filename", None) if isinstance(err, OSError) else None
     text = (err.strerror if isinstance(err, OSError) and err.strerror else str(err)) or repr(err)
     text = text.splitlines()[0]
+    if flags_of:
+        text = re.sub(r"^([a-z][a-z_0-9]*)(?=[ =])", lambda m: _flag_for(m.group(1), flags_of), text)
     return f"{where}: {text}" if where and str(where) not in text else text
 
 
-def guarded(prog: str, body, errors=(ValueError, OSError)) -> int:
+def _flag_for(name: str, flags_of: dict) -> str:
+    """The flag of parameter ``name`` as an error prints it: the flag, with the parameter's
+    own name beside it where they differ (the name a configuration file uses)."""
+    flag = flags_of.get(name)
+    if flag is None:
+        return name
+    return flag if flag[2:].replace("-", "_") == name else f"{flag} ({name})"
+
+
+def guarded(prog: str, body, errors=(ValueError, OSError), flags_of=None) -> int:
     """Run ``body()``; 0 when it returns, 2 with one line on stderr for ``errors`` (bad input,
-    a file-system fault), 130 for an interrupt (what was written stays written)."""
+    a file-system fault; :func:`error_line` with ``flags_of``), 130 for an interrupt (what was
+    written stays written)."""
     import sys
     try:
         body()
@@ -68,6 +94,6 @@ def guarded(prog: str, body, errors=(ValueError, OSError)) -> int:
         print(f"{prog}: interrupted; the files written so far are kept", file=sys.stderr)
         return 130
     except errors as err:
-        print(f"{prog}: error: {error_line(err)}", file=sys.stderr)
+        print(f"{prog}: error: {error_line(err, flags_of)}", file=sys.stderr)
         return 2
     return 0

@@ -22,7 +22,7 @@ def executor(workers: int | None = None, scheduler: str | None = None, own_defau
     closed on exit), else local processes (:func:`local_processes`, shut down on exit) when
     ``workers`` is given or ``own_default``, else None (the caller makes its own)."""
     if workers is not None and workers < 1:
-        raise ValueError(f"--workers must be >= 1 (got {workers})")
+        raise ValueError(f"workers must be >= 1 (got {workers})")
     if scheduler:
         from dask.distributed import Client
         with Client(scheduler) as client:

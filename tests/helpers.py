@@ -113,3 +113,11 @@ def slide(settings, heading_deg, settle_steps, slide_steps):
         v, omega = w.velocity(0)
     dv = v0 - v
     return math.degrees(math.atan2(dv[1], dv[0])) - heading_deg, omega[2], float(np.linalg.norm(dv))
+
+
+def names(word: str, line: str) -> bool:
+    """Whether an error ``line`` names ``word`` (a parameter, or a message that starts with
+    one), as a library says it or as a command prints it (its flag: ``--`` and dashes)."""
+    head, _, rest = word.partition(" ")
+    flag = "--" + head.replace("_", "-") + (" " + rest if rest else "")
+    return word in line or flag in line

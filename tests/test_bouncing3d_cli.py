@@ -13,6 +13,7 @@ from bouncing3d.cli import main
 from bouncing3d.sweep import parse_gammas, run_sweep
 from bouncing3d.run import RunConfig
 from concurrent.futures import ThreadPoolExecutor
+from helpers import names
 
 
 def test_run_writes_track_impacts_config_and_versions(tmp_path, capsys):
@@ -54,7 +55,7 @@ def test_bad_input_exits_non_zero_with_one_line(args, word, tmp_path, capsys, mo
     monkeypatch.chdir(tmp_path)
     assert main(args) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and word in err[0]
+    assert len(err) == 1 and names(word, err[0])
     assert not (tmp_path / "x.h5").exists()
 
 

@@ -14,6 +14,7 @@ from calibration.units import ReducedUnits
 from reduced2d.params import RunParams
 from reduced2d.single import free_rod_tracks
 from calibration import model
+from helpers import names
 
 TRUE = {2.0: {"F": 0.06, "V": 0.02, "gamma_friction": 1.0},
         3.0: {"F": 0.09, "V": 0.05, "gamma_friction": 0.8}}
@@ -110,7 +111,7 @@ def test_bad_run_options_exit_2_with_one_line(sweep, tmp_path, capsys, args, mat
     out = str(tmp_path / "c.json")
     assert main(["run", "--from-sweep", sweep, "--out", out] + args) == 2
     err = capsys.readouterr().err.strip()
-    assert match in err and "\n" not in err
+    assert names(match, err) and "\n" not in err
     assert not os.path.exists(out)
 
 

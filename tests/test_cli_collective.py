@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from reduced2d import cli, trajectory
+from helpers import names
 
 SMALL = ["--n", "40", "--radius", "8", "--t-end", "2", "--output-interval", "0.5",
          "--checkpoint-interval", "1", "--no-progress"]
@@ -63,7 +64,7 @@ def test_existing_output_needs_overwrite(tmp_path, capsys):
 def test_bad_input_is_one_clear_line(tmp_path, capsys, args, word):
     code, _, err = _run(capsys, "run", *SMALL, *args, "--out", str(tmp_path / "x.h5"))
     assert code == 2
-    assert len(err.strip().splitlines()) == 1 and word in err
+    assert len(err.strip().splitlines()) == 1 and names(word, err)
     assert not (tmp_path / "x.h5").exists()
 
 

@@ -79,3 +79,18 @@ def _named_subparsers(p, name=""):
         if isinstance(action, argparse._SubParsersAction):
             for sub, sp in action.choices.items():
                 yield from _named_subparsers(sp, sub)
+
+
+def test_a_library_names_the_parameter_and_the_command_prints_its_flag(capsys):
+    """Libraries name the parameter an error is about; each command prints its own flag."""
+    from reduced2d.cli import main as collective
+    from reduced2d.window import analysis_window
+    from rods_common.cli import error_line, flags
+    with pytest.raises(ValueError, match=r"^from_time must be within the run"):
+        analysis_window([0.0, 1.0, 2.0, 3.0], -5.0, None)
+    assert flags(parser("reduced2d.cli"))["from_time"] == "--from-time"
+    assert error_line(ValueError("n_rods=0 is bad"), {"n_rods": "--n"}) == "--n (n_rods)=0 is bad"
+    assert error_line(ValueError("t_end is bad"), {"t_end": "--t-end"}) == "--t-end is bad"
+    assert error_line(ValueError("the n_rods are bad"), {"n_rods": "--n"}) == "the n_rods are bad"
+    assert collective(["run", "--n", "0", "--no-figures", "--no-progress"]) == 2
+    assert capsys.readouterr().err.strip() == "rods-collective run: error: --n (n_rods) must be in [1, inf] (got 0)"

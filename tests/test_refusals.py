@@ -13,13 +13,13 @@ from reduced2d.cli import main as collective
 from reproduction import plan as plans
 from reproduction.cli import main as reproduce
 
-from helpers import tiny_plan
+from helpers import names, tiny_plan
 
 
 def _refused(capsys, main, argv, word):
     assert main(argv) == 2, argv
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and word in err[0], err
+    assert len(err) == 1 and names(word, err[0]), err
     return err[0]
 
 

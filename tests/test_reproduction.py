@@ -131,7 +131,7 @@ def test_cli_refuses_an_out_that_is_a_file_or_in_a_missing_folder(tmp_path, caps
     assert "does not exist" in capsys.readouterr().err
 
 
-@pytest.mark.parametrize("content, word", [(None, "cannot read"), ("{", "is not JSON"),
+@pytest.mark.parametrize("content, word", [(None, "cannot be read"), ("{", "is not JSON"),
                                             ('{"name": "x"}', "missing blocks, calibration")])
 def test_cli_refuses_a_plan_it_cannot_use(tmp_path, capsys, content, word):
     path = tmp_path / "p.json"
