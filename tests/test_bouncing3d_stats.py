@@ -157,3 +157,125 @@ def test_random_phase_spread_has_its_two_analytic_limits():
     mixed = random_phase_spread([fast, 1e-6], gamma, f)
     assert 1 - np.pi / 4 < mixed < 1 - 1 / 10
     assert np.isnan(random_phase_spread([], gamma, f))
+
+
+# ---------------------------------------------------------------- exact values of small tracks
+
+def _quats(h):
+    return np.array([heading_quaternion(x) for x in h])
+
+
+def test_displacements_take_every_lag_from_one_to_the_last_frame_and_refuse_others():
+    t, com, q = track(n=11)
+    for lag in (1, 10):
+        par, perp = stats.displacements(com, q, lag)
+        assert par.shape == (11 - lag,)
+        assert par[0] == pytest.approx(0.01 * 0.005 * lag) and perp[0] == pytest.approx(0.002 * 0.005 * lag)
+    for lag in (0, 11):
+        with pytest.raises(ValueError, match=r"lag must be in \[1, 10\] frames, got " + str(lag)):
+            stats.displacements(com, q, lag)
+
+
+def test_rms_speed_of_a_zigzag_counts_the_lag_in_whole_frames():
+    """x = +-a alternately every frame: over an odd lag the displacement is 2a, over an even
+    one 0; tau is rounded to whole frames."""
+    n, dt, a = 101, 0.01, 0.003
+    t = np.arange(n) * dt
+    com = np.zeros((n, 3))
+    com[:, 0] = a * (-1.0) ** np.arange(n)
+    com[:, 2] = np.arange(n) * 1.0                      # height never counts
+    assert stats.rms_velocity(t, com, 0.03) == pytest.approx(2 * a / 0.03)
+    assert stats.rms_velocity(t, com, 0.021) == pytest.approx(0.0)        # 2 frames
+    assert stats.rms_velocity(t, com, 0.001) == pytest.approx(2 * a / dt)  # at least one frame
+
+
+def test_rotational_diffusion_of_a_steady_turn_is_the_fit_through_the_origin_of_its_lags():
+    """phi = w t: <dphi^2> = w^2 tau^2 at every lag; with tau from 0.1 to 0.2 s in frames of
+    0.1 s the lags are 1 and 2 frames, and the fit through the origin of 2 D tau gives
+    D = w^2 (0.1^3 + 0.2^3) / (2 (0.1^2 + 0.2^2)) = 0.09 w^2.  A track of 0.5 s in frames of
+    0.01 s caps the longest tau at T/5 = 0.1 s (one lag: D = w^2 0.1 / 2)."""
+    w, dt = 0.8, 0.1
+    t = np.arange(200) * dt
+    assert stats.rotational_diffusion(t, _quats(w * t), 0.1, 0.2) == pytest.approx(0.09 * w * w)
+    short = np.arange(51) * 0.01
+    assert stats.rotational_diffusion(short, _quats(w * short), 0.1, 2.0) == pytest.approx(0.05 * w * w)
+
+
+def test_heading_changes_are_over_non_overlapping_intervals():
+    dt = 0.01
+    t = np.arange(31) * dt
+    h = 0.02 * np.arange(31)
+    d = stats.heading_changes(t, _quats(h), 0.1)
+    assert d.shape == (3,) and np.allclose(d, 0.2)
+
+
+def test_jumps_are_the_changes_beyond_four_robust_sigmas_or_half_a_radian():
+    changes = np.array([0.0, 0.1, -0.1, 0.2, -0.2, 0.1, 3.0, -0.45, 0.52])
+    # median 0.1, |d - median|: 0.1, 0, 0.2, 0.1, 0.3, 0, 2.9, 0.55, 0.42 -> MAD 0.1, 4 x 1.4826 x 0.1 = 0.593
+    assert stats.jump_mask(changes).tolist() == [False] * 6 + [True, False, False]
+    narrow = np.array([0.0, 0.01, -0.01, 0.01, 0.6, -0.45])
+    # MAD 0.01: the floor of 0.5 rad decides (0.6 - 0.005 > 0.5, 0.455 < 0.5)
+    assert stats.jump_mask(narrow).tolist() == [False, False, False, False, True, False]
+
+
+def test_heading_change_statistics_of_a_known_heading():
+    """Steps of +0.1 rad every 0.1 s with one jump of +2 rad: sigma 0 (the non-jumps alike),
+    std of all the changes, one jump in 20 intervals of 0.1 s: 0.5 / s."""
+    dt = 0.05
+    steps = np.full(40, 0.05)
+    steps[11] += 2.0
+    h = np.concatenate([[0.0], np.cumsum(steps)])
+    t = np.arange(41) * dt
+    out = stats.heading_change_stats(t, _quats(h), 0.1)
+    changes = np.full(20, 0.1)
+    changes[5] += 2.0
+    assert out["sigma_rad"] == pytest.approx(0.0, abs=1e-9)
+    assert out["std_rad"] == pytest.approx(np.std(changes))
+    assert out["jump_rate_hz"] == pytest.approx(1 / (20 * 0.1))
+    too_short = stats.heading_change_stats(t[:3], _quats(h[:3]), 0.1)
+    assert all(np.isnan(v) for v in too_short.values())
+
+
+def test_mean_and_sem_of_small_samples():
+    m, s = stats.mean_sem([1.0, 2.0, 3.0, 4.0])
+    assert m == 2.5 and s == pytest.approx(np.sqrt(5 / 3) / 2)
+    assert stats.mean_sem([1.0, np.nan, 3.0, np.inf]) == (2.0, pytest.approx(1.0))
+    one = stats.mean_sem([5.0])
+    assert one[0] == 5.0 and np.isnan(one[1])
+    assert all(np.isnan(x) for x in stats.mean_sem([np.nan]))
+
+
+def test_run_statistics_count_impacts_flights_and_phases_as_stated():
+    """One rod of 2 s at 75 Hz (150 cycles): impacts after flights of 0.5, 2, 4 and 6 ms; the
+    first is chatter (< 1 ms), the camera sees the last two (>= 3 ms)."""
+    t, com, q = track(n=401, dt=0.005)
+    run = {"t_s": t, "com_m": com, "quat": q, "impact_t_s": np.array([0.1, 0.5, 1.0, 1.5]),
+           "impact_phase_rad": np.array([3.0, 0.0, np.pi / 2, np.pi]),
+           "impact_flight_s": np.array([0.5e-3, 2e-3, 4e-3, 6e-3])}
+    out = stats.run_statistics(run, 75.0)
+    assert out["duration_s"] == pytest.approx(2.0)
+    assert out["impacts_per_cycle"] == pytest.approx(3 / 150)
+    assert out["impacts_per_cycle_all"] == pytest.approx(4 / 150)
+    assert out["impacts_per_cycle_camera"] == pytest.approx(2 / 150)
+    assert out["mean_flight_cycles"] == pytest.approx(4e-3 * 75)
+    assert out["impact_phase_spread"] == pytest.approx(1 - abs(np.exp(0j) + np.exp(0.5j * np.pi) - 1) / 3)
+    assert out["v_parallel_m_s"] == pytest.approx(0.01) and out["v_perpendicular_m_s"] == pytest.approx(0.002)
+    assert out["v_rms_m_s"] == pytest.approx(np.hypot(0.01, 0.002))
+    assert out["upright_fraction"] == 0.0
+    assert {f"heading_sigma_rad_{x}s" for x in ("0.1", "1", "5")} <= set(out)
+    none = stats.run_statistics({**run, "impact_flight_s": np.zeros(4)}, 75.0)
+    assert none["impacts_per_cycle"] == 0.0 and np.isnan(none["mean_flight_cycles"])
+
+
+def test_random_phase_spread_does_not_depend_on_how_many_flights_share_a_value():
+    one = stats.random_phase_spread([0.01], 3.0, 75.0)
+    assert stats.random_phase_spread(np.full(9000, 0.01), 3.0, 75.0) == pytest.approx(one, rel=1e-12)
+    assert np.isnan(stats.random_phase_spread([], 3.0, 75.0))
+    assert stats.phase_spread([0.0, np.pi]) == pytest.approx(1.0) and np.isnan(stats.phase_spread([]))
+
+
+def test_axis_velocity_autocorrelation_refuses_lags_outside_the_track():
+    t, com, q = track(n=101, dt=0.01)
+    for lags in ([0.0], [0.99]):
+        with pytest.raises(ValueError, match="lags_s must lie in"):
+            stats.axis_velocity_autocorrelation(t, com, q, lags, window_s=0.02)
