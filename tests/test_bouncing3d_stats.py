@@ -180,7 +180,7 @@ def test_rms_speed_of_a_zigzag_counts_the_lag_in_whole_frames():
     """x = +-a alternately every frame: over an odd lag the displacement is 2a, over an even
     one 0; tau is rounded to whole frames."""
     n, dt, a = 101, 0.01, 0.003
-    t = np.arange(n) * dt
+    t = 7.0 + np.arange(n) * dt                           # a track need not start at 0
     com = np.zeros((n, 3))
     com[:, 0] = a * (-1.0) ** np.arange(n)
     com[:, 2] = np.arange(n) * 1.0                      # height never counts
@@ -195,9 +195,9 @@ def test_rotational_diffusion_of_a_steady_turn_is_the_fit_through_the_origin_of_
     D = w^2 (0.1^3 + 0.2^3) / (2 (0.1^2 + 0.2^2)) = 0.09 w^2.  A track of 0.5 s in frames of
     0.01 s caps the longest tau at T/5 = 0.1 s (one lag: D = w^2 0.1 / 2)."""
     w, dt = 0.8, 0.1
-    t = np.arange(200) * dt
+    t = 3.0 + np.arange(200) * dt
     assert stats.rotational_diffusion(t, _quats(w * t), 0.1, 0.2) == pytest.approx(0.09 * w * w)
-    short = np.arange(51) * 0.01
+    short = 3.0 + np.arange(51) * 0.01
     assert stats.rotational_diffusion(short, _quats(w * short), 0.1, 2.0) == pytest.approx(0.05 * w * w)
 
 
@@ -210,9 +210,14 @@ def test_heading_changes_are_over_non_overlapping_intervals():
 
 
 def test_jumps_are_the_changes_beyond_four_robust_sigmas_or_half_a_radian():
-    changes = np.array([0.0, 0.1, -0.1, 0.2, -0.2, 0.1, 3.0, -0.45, 0.52])
-    # median 0.1, |d - median|: 0.1, 0, 0.2, 0.1, 0.3, 0, 2.9, 0.55, 0.42 -> MAD 0.1, 4 x 1.4826 x 0.1 = 0.593
-    assert stats.jump_mask(changes).tolist() == [False] * 6 + [True, False, False]
+    changes = np.array([0.0, 0.1, -0.1, 0.2, -0.2, 0.1, 3.0, -0.45, 0.52, 0.8])
+    # median 0.1, |d - median|: 0.1, 0, 0.2, 0.1, 0.3, 0, 2.9, 0.55, 0.42, 0.7 -> MAD 0.25,
+    # 4 x 1.4826 x 0.25 = 1.48: only 3.0; shifted by 1 rad, the same jump
+    assert stats.jump_mask(changes).tolist() == [False] * 6 + [True, False, False, False]
+    assert stats.jump_mask(changes + 1.0).tolist() == stats.jump_mask(changes).tolist()
+    tight = np.array([0.0, 0.1, -0.1, 0.1, -0.1, 0.0, 0.65, 2.0])
+    # median 0.05, MAD 0.1: 0.593 -> 0.65 and 2.0 are jumps (a factor of 2.48 would spare 0.65)
+    assert stats.jump_mask(tight).tolist() == [False] * 6 + [True, True]
     narrow = np.array([0.0, 0.01, -0.01, 0.01, 0.6, -0.45])
     # MAD 0.01: the floor of 0.5 rad decides (0.6 - 0.005 > 0.5, 0.455 < 0.5)
     assert stats.jump_mask(narrow).tolist() == [False, False, False, False, True, False]
@@ -233,7 +238,10 @@ def test_heading_change_statistics_of_a_known_heading():
     assert out["std_rad"] == pytest.approx(np.std(changes))
     assert out["jump_rate_hz"] == pytest.approx(1 / (20 * 0.1))
     too_short = stats.heading_change_stats(t[:3], _quats(h[:3]), 0.1)
+    assert set(too_short) == {"sigma_rad", "std_rad", "jump_rate_hz"}
     assert all(np.isnan(v) for v in too_short.values())
+    two = stats.heading_change_stats(t[:5], _quats(h[:5]), 0.1)          # two changes: enough
+    assert two["std_rad"] == pytest.approx(0.0, abs=1e-9) and two["jump_rate_hz"] == 0.0
 
 
 def test_mean_and_sem_of_small_samples():
@@ -249,7 +257,7 @@ def test_run_statistics_count_impacts_flights_and_phases_as_stated():
     """One rod of 2 s at 75 Hz (150 cycles): impacts after flights of 0.5, 2, 4 and 6 ms; the
     first is chatter (< 1 ms), the camera sees the last two (>= 3 ms)."""
     t, com, q = track(n=401, dt=0.005)
-    run = {"t_s": t, "com_m": com, "quat": q, "impact_t_s": np.array([0.1, 0.5, 1.0, 1.5]),
+    run = {"t_s": t + 10.0, "com_m": com, "quat": q, "impact_t_s": np.array([0.1, 0.5, 1.0, 1.5]),
            "impact_phase_rad": np.array([3.0, 0.0, np.pi / 2, np.pi]),
            "impact_flight_s": np.array([0.5e-3, 2e-3, 4e-3, 6e-3])}
     out = stats.run_statistics(run, 75.0)
@@ -279,3 +287,20 @@ def test_axis_velocity_autocorrelation_refuses_lags_outside_the_track():
     for lags in ([0.0], [0.99]):
         with pytest.raises(ValueError, match="lags_s must lie in"):
             stats.axis_velocity_autocorrelation(t, com, q, lags, window_s=0.02)
+
+
+def test_axis_velocity_autocorrelation_follows_the_axis_as_it_turns():
+    """Along the axis the velocity oscillates with a period of 0.5 s, across it with 2 s, while
+    the axis turns at 0.3 rad/s: at a lag of 0.25 s the along correlation is cos(pi) = -1 and
+    the across one cos(pi / 4) (a track that starts at t = 4 s)."""
+    dt, n = 0.001, 20001
+    t = 4.0 + np.arange(n) * dt
+    h = 0.3 * t
+    along, across = np.cos(2 * np.pi * t / 0.5), np.cos(2 * np.pi * t / 2.0)
+    v = along[:, None] * np.stack([np.cos(h), np.sin(h)], 1) + across[:, None] * np.stack([-np.sin(h), np.cos(h)], 1)
+    com = np.zeros((n, 3))
+    com[1:, :2] = np.cumsum(0.5 * (v[1:] + v[:-1]) * dt, 0)
+    out = stats.axis_velocity_autocorrelation(t, com, _quats(h), [0.25], window_s=0.004)
+    assert out["lag_s"][0] == pytest.approx(0.25)
+    assert out["along"][0] == pytest.approx(-1.0, abs=0.02)
+    assert out["across"][0] == pytest.approx(np.cos(np.pi / 4), abs=0.02)
