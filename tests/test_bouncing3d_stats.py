@@ -304,3 +304,41 @@ def test_axis_velocity_autocorrelation_follows_the_axis_as_it_turns():
     assert out["lag_s"][0] == pytest.approx(0.25)
     assert out["along"][0] == pytest.approx(-1.0, abs=0.02)
     assert out["across"][0] == pytest.approx(np.cos(np.pi / 4), abs=0.02)
+
+
+def test_summary_of_a_gamma_composes_the_runs_statistics_as_documented():
+    """Two runs at Gamma = 2 with known tracks and impacts: every entry of the row against the
+    runs' own statistics (mean and sem over seeds, in mm/s where velocities; impacts pooled)."""
+    runs = []
+    for k, (vp, flights, phases) in enumerate(((0.01, [2e-3, 4e-3, 0.5e-3], [0.0, 1.0, 2.0]),
+                                                (0.02, [5e-3, 6e-3], [np.pi / 2, np.pi]))):
+        t, com, q = track(n=401, dt=0.005, v_par=vp, v_perp=0.001 * (k + 1))
+        runs.append({"t_s": t + 1.0, "com_m": com, "quat": q, "impact_t_s": np.arange(len(flights)) * 0.3,
+                     "impact_phase_rad": np.array(phases), "impact_flight_s": np.array(flights)})
+    row = stats.summarize({2.0: runs}, 75.0)[0]
+    st = [stats.run_statistics(r, 75.0) for r in runs]
+    assert row["gamma"] == 2.0 and row["n_seeds"] == 2 and row["duration_s"] == pytest.approx(2.0)
+    for key, name in (("v_parallel_m_s", "v_parallel"), ("v_perpendicular_m_s", "v_perpendicular"),
+                      ("v_rms_m_s", "v_rms")):
+        m, s = stats.mean_sem([x[key] for x in st])
+        assert row[f"{name}_mm_s"] == pytest.approx(1e3 * m) and row[f"{name}_sem_mm_s"] == pytest.approx(1e3 * s)
+    assert row["v_parallel_mm_s"] == pytest.approx(15.0)
+    for key, sem in (("rotational_diffusion_rad2_s", "rotational_diffusion_sem_rad2_s"),
+                     ("perpendicular_spread", "perpendicular_spread_sem"), ("upright_fraction", "upright_fraction_sem"),
+                     ("heading_std_rad_1s", "heading_std_rad_1s_sem")):
+        m, s = stats.mean_sem([x[key] for x in st])
+        assert row[key] == pytest.approx(m, nan_ok=True) and row[sem] == pytest.approx(s, nan_ok=True)
+    ipc = (2 / 150 + 2 / 150) / 2
+    assert row["impacts_per_cycle"] == pytest.approx(ipc) and row["cycles_between_impacts"] == pytest.approx(1 / ipc)
+    assert row["impacts_per_cycle_all"] == pytest.approx((3 / 150 + 2 / 150) / 2)
+    assert row["impacts_per_cycle_camera"] == pytest.approx((1 / 150 + 2 / 150) / 2)
+    a_w = 2.0 * 9.81 / (2 * np.pi * 75.0)
+    assert row["v_parallel_over_a_omega"] == pytest.approx(15e-3 / a_w)
+    assert row["impact_phase_spread"] == pytest.approx(stats.phase_spread([0.0, 1.0, np.pi / 2, np.pi]))
+    assert row["impact_phase_spread_camera"] == pytest.approx(stats.phase_spread([1.0, np.pi / 2, np.pi]))
+    assert row["random_phase_spread_camera"] == pytest.approx(stats.random_phase_spread([4e-3, 5e-3, 6e-3], 2.0, 75.0))
+    strict = stats.summarize({2.0: runs}, 75.0, min_flight_s=4.5e-3)[0]     # the chatter bound is passed on
+    assert strict["impacts_per_cycle"] == pytest.approx((0 / 150 + 2 / 150) / 2)
+    assert strict["impact_phase_spread"] == pytest.approx(stats.phase_spread([np.pi / 2, np.pi]))
+    still = stats.summarize({0.0: [{**runs[0], "impact_flight_s": np.zeros(3)}]}, 75.0)[0]
+    assert still["cycles_between_impacts"] == float("inf") and np.isnan(still["v_parallel_over_a_omega"])
