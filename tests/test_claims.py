@@ -246,3 +246,107 @@ def test_stationarity_is_flagged_from_synthetic_halves_that_agree_drift_and_cros
     assert combine([seed(0.40, 0.401)])["stationary"] == {"wall_fraction": True, "Q": True}      # agree
     assert combine([seed(0.40, 0.45)])["stationary"] == {"wall_fraction": False, "Q": False}     # drift
     assert combine([seed(-0.02, 0.03)])["stationary"]["Q"] is False                              # cross
+
+
+def _cond(value, error, halves=None, sense="above", threshold=0.0, label="x"):
+    return claims.condition(label, Stat(value, error, halves), sense, threshold)
+
+
+def test_the_deciding_condition_is_the_one_the_rules_name():
+    """Of several failing conditions the steadiest farthest one fails the claim; of several
+    unsteady failing ones the farthest (in errors) names why it is undecided; a missing one
+    leaves it undecided before any within-error one; a holding claim is decided by its nearest
+    condition."""
+    steady_near = _cond(-0.3, 0.1, ((-0.3, 0.1), (-0.3, 0.1)), label="near")
+    steady_far = _cond(-2.0, 0.1, ((-2.0, 0.1), (-2.0, 0.1)), label="far")
+    assert claims.decide([steady_near, steady_far])[2]["statistic"] == "far"
+    drift_near = _cond(-0.5, 0.1, ((-0.2, 0.1), (-0.8, 0.1)), label="drift near")
+    cross_far = _cond(-3.0, 0.1, ((0.5, 0.1), (-6.5, 0.1)), label="cross far")
+    holds, why, c = claims.decide([drift_near, cross_far])
+    assert (holds, why, c["statistic"]) == (None, "cross", "cross far")
+    missing = _cond(None, None, label="gone")
+    within = _cond(0.1, 0.1, ((0.1, 0.1), (0.1, 0.1)), label="within")
+    assert claims.decide([within, missing])[:2] == (None, "missing")
+    assert claims.decide([within, missing])[2]["statistic"] == "gone"
+    near_pass = _cond(0.5, 0.1, ((0.5, 0.1), (0.5, 0.1)), label="near pass")
+    far_pass = _cond(5.0, 0.1, ((5.0, 0.1), (5.0, 0.1)), label="far pass")
+    assert claims.decide([far_pass, near_pass]) == (True, None, near_pass)
+    no_halves = _cond(1.0, 0.1, None, label="one window")
+    assert no_halves["stability"] == "missing" and no_halves["halves"] is None
+    assert claims.decide([far_pass, no_halves])[:2] == (None, "missing")
+
+
+def test_a_condition_records_its_statistic_its_rule_and_its_halves():
+    c = _cond(1.5, 0.2, ((1.4, 0.3), (1.6, 0.3)), sense="below", threshold=3.0, label="speed")
+    assert c == {"statistic": "speed", "sense": "below", "threshold": 3.0, "value": 1.5, "error": 0.2,
+                 "halves": [{"value": 1.4, "error": 0.3}, {"value": 1.6, "error": 0.3}],
+                 "verdict": "pass", "stability": "stable"}
+    # halves 1.0 apart, a third of the distance 1.5 to the threshold being 0.5: a drift
+    assert _cond(1.5, 0.2, ((1.0, 0.3), (2.0, 0.3)), sense="below", threshold=3.0)["stability"] == "drift"
+    assert claims.stability(Stat(5.0, 0.1, ((4.6, 0.1), (5.4, 0.1))), 3.0) == "drift"     # 0.8 >= 2/3
+    assert claims.stability(Stat(5.0, 0.1, ((4.7, 0.1), (5.3, 0.1))), 3.0) == "stable"    # 0.6 < 2/3
+    assert claims.judge(2.3, 0.1, "above", 2.0, k=4.0) == "within_error"
+    assert claims.judge(2.3, 0.1, "above", 2.0) == "pass"
+
+
+def test_an_entry_reports_the_deciding_statistic_its_halves_and_its_drift():
+    """The claims.json entry: labels of conditions applied at several points, the deciding
+    condition's value, error and halves, and its drift (the second half less the first, and
+    that change over the whole window's distance to the threshold)."""
+    spec = claims.SPECS["drift_light_end"]
+    at = [("Gamma = 2", Stat(10.0, 1.0, ((9.0, 1.2), (11.0, 1.2)))),
+          ("Gamma = 3", Stat(4.0, 1.0, ((3.5, 1.2), (4.5, 1.2))))]
+    out = claims.entry("drift_light_end", [at], ["sweep"], reference=(0.0, 0.1), note="x")
+    label = spec["conditions"][0]["statistic"]
+    assert [c["statistic"] for c in out["conditions"]] == [f"{label} [Gamma = 2]", f"{label} [Gamma = 3]"]
+    assert (out["holds"], out["undecided"], out["measured"], out["uncertainty"]) == (True, None, 4.0, 1.0)
+    assert out["statistic"] == f"{label} [Gamma = 3]"
+    assert out["statistic_halves"] == [{"value": 3.5, "error": 1.2}, {"value": 4.5, "error": 1.2}]
+    assert out["drift"] == {"change": pytest.approx(1.0), "share_of_distance": pytest.approx(0.25)}
+    assert (out["id"], out["claim"], out["quote"], out["criterion"], out["source"]) == (
+        "drift_light_end", spec["claim"], spec["quote"], spec["criterion"], spec["source"])
+    assert out["runs"] == ["sweep"] and out["reference"] == 0.0 and out["reference_error"] == 0.1
+    assert out["note"] == "x"
+    single = claims.entry("drift_light_end", [Stat(2.0, 0.5)], ["sweep"])
+    assert single["conditions"][0]["statistic"] == label and single["drift"] is None
+    assert "reference" not in single
+
+
+def test_a_ratio_to_a_reference_divides_values_and_carries_both_errors():
+    r = Stat(3.0, 0.3, ((2.0, 0.2), (4.0, 0.4))).ratio(Stat(2.0, 0.1))
+    assert r.value == pytest.approx(1.5) and r.error == pytest.approx(math.hypot(0.15, 3.0 * 0.1 / 4.0))
+    assert r.halves == ((pytest.approx(1.0), pytest.approx(math.hypot(0.1, 0.05))),
+                        (pytest.approx(2.0), pytest.approx(math.hypot(0.2, 0.1))))
+    zero = Stat(3.0, 0.3).ratio(Stat(0.0, 0.1))
+    assert zero.value is None and zero.error is None
+
+
+def test_the_criteria_provenance_is_the_file_s_hash_and_the_last_commit_that_changed_it(tmp_path):
+    """In a git work tree of its own (made here), the commit is the one that last changed the
+    file, not a later one; outside any work tree it is None."""
+    import hashlib
+    import shutil
+    import subprocess
+    if shutil.which("git") is None:
+        pytest.skip("git is not installed")
+    repo = tmp_path / "repo"
+    repo.mkdir()
+    env = {"GIT_AUTHOR_NAME": "t", "GIT_AUTHOR_EMAIL": "t@t", "GIT_COMMITTER_NAME": "t",
+           "GIT_COMMITTER_EMAIL": "t@t", "PATH": __import__("os").environ["PATH"], "HOME": str(tmp_path)}
+
+    def git(*args):
+        return subprocess.run(["git", *args], cwd=repo, env=env, capture_output=True, text=True, check=True).stdout.strip()
+    git("init", "-q")
+    criteria = repo / "criteria.toml"
+    criteria.write_text("[rules]\n")
+    git("add", "criteria.toml")
+    git("commit", "-q", "-m", "criteria")
+    first = git("log", "-1", "--format=%h")
+    (repo / "other.txt").write_text("later\n")
+    git("add", "other.txt")
+    git("commit", "-q", "-m", "later")
+    prov = claims.criteria_provenance(str(criteria))
+    assert prov == {"sha256": hashlib.sha256(b"[rules]\n").hexdigest(), "commit": first}
+    alone = tmp_path / "alone.toml"
+    alone.write_text("x")
+    assert claims.criteria_provenance(str(alone)) == {"sha256": hashlib.sha256(b"x").hexdigest(), "commit": None}
