@@ -10,7 +10,7 @@ cd "$(dirname "$0")/.."
 declare -A TESTS=(
   [reproduction/claims.py]="tests/test_claims.py"
   [reproduction/seeds.py]="tests/test_claims.py tests/test_analysis_measure.py"
-  [reduced2d/window.py]="tests/test_analysis_measure.py"
+  [reduced2d/window.py]="tests/test_window.py tests/test_analysis_measure.py"
   [reduced2d/analysis/gathering.py]="tests/test_analysis_gathering.py"
   [reduced2d/analysis/density.py]="tests/test_analysis_density.py"
   [reduced2d/analysis/fluctuations.py]="tests/test_analysis_fluctuations.py"
