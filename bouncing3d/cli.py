@@ -328,7 +328,7 @@ def cmd_collective(a):
     done = []
     with sweep_executor(a.workers, a.scheduler, own_default=True) as executor:
         run_worlds(executor, _crowd_work, jobs, done.append, None, unit="crowd")
-    _print([{**summary(r["path"]), "path": r["path"], "wall_seconds": r["wall_seconds"],
+    _print([{**summary(r["path"]), "path": r["path"], "elapsed_s": r["elapsed_s"],
              "rod_seconds_per_second": r["rod_seconds_per_second"]} for r in done], a.json)
 
 

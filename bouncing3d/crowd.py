@@ -337,7 +337,7 @@ def run_crowd(path: str, config: CrowdConfig, resume: bool = False, overwrite: b
               progress=None) -> dict:
     """Run (or, with ``resume``, continue from its checkpoint) one crowd into ``path``;
     ``progress(seconds)`` is called after every segment (None: a progress bar on a terminal).  Returns {"path", "frames",
-    "wall_seconds", "rod_seconds_per_second"}."""
+    "elapsed_s", "rod_seconds_per_second"}."""
     ckpt = checkpoint_path(path)
     dt = config.settings.time_step_s
     if resume and os.path.exists(ckpt):
@@ -382,7 +382,7 @@ def run_crowd(path: str, config: CrowdConfig, resume: bool = False, overwrite: b
         bar.close()
     wall = time.perf_counter() - t_start
     simulated = (state["step"] - start) * dt
-    return {"path": path, "frames": frames, "wall_seconds": wall,
+    return {"path": path, "frames": frames, "elapsed_s": wall,
             "rod_seconds_per_second": config.n_rods * simulated / wall if wall > 0 and simulated > 0 else None}
 
 

@@ -5,7 +5,8 @@ Layout (schema ``polarrods.bouncing3d`` version 1)::
     /                 attrs: schema, schema_version, kind, versions (JSON), created
     /config           attrs: config (JSON of the sweep or run configuration)
     /runs/<name>      one group per (gamma, seed); attrs gamma, seed,
-                      heading0_rad, max_penetration_m, wall_s, complete
+                      heading0_rad, max_penetration_m, elapsed_s (the run's wall-clock
+                      time; wall_s in files written before), complete
         t_s (F,)  com_m (F, 3)  quat (F, 4)            track, plate frame, SI
         impact_t_s, impact_phase_rad, impact_end, impact_flight_s (I,)
         liftoff_t_s (L,)
@@ -87,7 +88,7 @@ def append_run(path: str, gamma: float, result, name: str | None = None,
         g.attrs.update(gamma=float(gamma), seed=int(result.seed),
                        heading0_rad=float(result.heading0_rad),
                        max_penetration_m=float(result.max_penetration_m),
-                       wall_s=float(result.wall_s), complete=False, **(attrs or {}))
+                       elapsed_s=float(result.elapsed_s), complete=False, **(attrs or {}))
         present = [k for k in WALL_DATASETS + PAIR_DATASETS if getattr(result, k, None) is not None]
         for k in DATASETS + tuple(present):
             g.create_dataset(k, data=np.asarray(getattr(result, k)), compression="gzip"
@@ -148,6 +149,8 @@ def read(path: str) -> tuple[dict, dict]:
                 continue
             r = {k: g[k][()] for k in DATASETS + WALL_DATASETS + PAIR_DATASETS if k in g}
             r.update({k: v for k, v in g.attrs.items() if k != "complete"})
+            if "wall_s" in r:                        # files written before the name was changed
+                r["elapsed_s"] = r.pop("wall_s")
             runs.setdefault(float(r["gamma"]), []).append(r)
     for v in runs.values():
         v.sort(key=lambda r: r["seed"])

@@ -147,7 +147,7 @@ class RunResult:
     body orientation (x, y, z, w; body z axis points to the light end);
     impact_t_s, impact_phase_rad, impact_end (+1 light, -1 heavy, 0 both),
     impact_flight_s (free flight before the impact) all (I,); liftoff_t_s (L,);
-    max_penetration_m the deepest contact seen; wall_s the world's wall time;
+    max_penetration_m the deepest contact seen; elapsed_s the world's wall-clock time [s];
     with a wall, wall_contact_t_s (W,) the times a contact with it began and
     wall_release_t_s the times one ended (else None); in a world of two colliding rods,
     pair_gap_m (F,) the distance between their shapes at each frame [m] (capped at
@@ -165,7 +165,7 @@ class RunResult:
     impact_flight_s: np.ndarray
     liftoff_t_s: np.ndarray
     max_penetration_m: float
-    wall_s: float
+    elapsed_s: float
     wall_contact_t_s: np.ndarray | None = None
     wall_release_t_s: np.ndarray | None = None
     pair_gap_m: np.ndarray | None = None
@@ -291,7 +291,7 @@ def simulate(config: RunConfig, progress=None) -> list[RunResult]:
                              com_m=com[i], quat=quat[i], impact_t_s=a[:, 0],
                              impact_phase_rad=a[:, 1], impact_end=a[:, 2].astype(np.int8),
                              impact_flight_s=a[:, 3], liftoff_t_s=np.array(impacts.liftoffs[i], float),
-                             max_penetration_m=float(depth.deepest[i]), wall_s=wall))
+                             max_penetration_m=float(depth.deepest[i]), elapsed_s=wall))
         if walls is not None:
             out[-1].wall_contact_t_s = np.array(walls.onsets[i], float)
             out[-1].wall_release_t_s = np.array(walls.releases[i], float)

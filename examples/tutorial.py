@@ -30,7 +30,7 @@ model, run, config = reduced2d.build({"model": {"n_rods": n_rods, "radius": radi
 print(f"F = {model.drive_mean:.3g} m g, V = {model.drive_variance:.3g} (m g)^2, friction {model.friction:.3g} m/t0")
 path = os.path.join(folder, "run.h5")
 summary = reduced2d.start(model, run, config, path, overwrite=True, progress=False)
-print(f"{summary['frames']} frames to t = {summary['time']:g} t0 in {summary['wall_seconds']:.1f} s")
+print(f"{summary['frames']} frames to t = {summary['time']:g} t0 in {summary['elapsed_s']:.1f} s")
 
 # %% [markdown]
 # ## Every measure of the paper, with errors

@@ -69,7 +69,7 @@ def _execute(sim: Simulation, traj: trajectory.Trajectory, config, end_step, pro
     return summary(sim, traj, wall, sim.state.step - start_step)
 
 
-def summary(sim, traj, wall_seconds, steps_done):
+def summary(sim, traj, elapsed_s, steps_done):
     """A short JSON-able account of a run."""
     s, model = sim.state, sim.model
     r = np.hypot(s.pos[:, 0], s.pos[:, 1])
@@ -78,8 +78,8 @@ def summary(sim, traj, wall_seconds, steps_done):
         "file": traj.path, "n_rods": model.n_rods, "radius": model.radius,
         "aspect_ratio": model.aspect_ratio, "area_fraction": model.area_fraction,
         "time": sim.time, "step": s.step, "frames": traj.frames,
-        "wall_seconds": wall_seconds,
-        "rod_steps_per_s": model.n_rods * steps_done / wall_seconds if wall_seconds > 0 else None,
+        "elapsed_s": elapsed_s,
+        "rod_steps_per_s": model.n_rods * steps_done / elapsed_s if elapsed_s > 0 else None,
         "mean_speed": float(np.hypot(s.vel[:, 0], s.vel[:, 1]).mean()),
         "mean_axial_velocity": float(np.einsum("ij,ij->i", s.vel, u).mean()),
         "fraction_near_wall": float(np.mean(r > model.radius - model.aspect_ratio)),

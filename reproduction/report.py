@@ -165,7 +165,7 @@ def _calibration_table(data):
     return lines
 
 
-def write(outdir, plan, rows, single_rod_figures, calibrations, results, claims, wall_seconds):
+def write(outdir, plan, rows, single_rod_figures, calibrations, results, claims, elapsed_s):
     """Write report.md and claims.json into ``outdir``; returns the report's path."""
     write_json(os.path.join(outdir, "claims.json"), claims)
     figs = make_figures(outdir, results, plan)
@@ -178,7 +178,7 @@ def write(outdir, plan, rows, single_rod_figures, calibrations, results, claims,
         f"**{count['holds']} of {count['counted']} claims hold, {count['fails']} fail, {count['undecided']} are "
         f"undecided** (every claim counts). Criteria: `reproduction/criteria.toml` (sha256 "
         f"{criteria['sha256'][:12]}, last committed in {criteria['commit'] or 'n/a'}). Wall time "
-        f"{wall_seconds / 60:.1f} min (this invocation; a rerun reuses what an earlier one wrote). "
+        f"{elapsed_s / 60:.1f} min (this invocation; a rerun reuses what an earlier one wrote). "
         f"Collective runs: seeds {', '.join(map(str, c['seeds']))}, each to "
         f"t = {c['t_end']:g} t0 (the large system to {c['large_t_end']:g} t0, runs that name their own end to "
         f"it), frames every {c['output_interval']:g} t0, analysed from where the fraction of rods at the wall "

@@ -78,6 +78,12 @@ def test_sweep_summary_and_interrupted_sweep_keeps_finished_runs(tmp_path, capsy
             "v_perpendicular_sem_mm_s", "v_rms_mm_s", "rotational_diffusion_rad2_s",
             "cycles_between_impacts", "impact_phase_spread", "n_seeds", "duration_s"}
     assert keys <= set(rows[0])
+    # a file written before the elapsed time was named elapsed_s reads the same
+    with h5py.File(out, "a") as f:
+        g = f["runs"][io.run_name(2.0, 0)]
+        g.attrs["wall_s"] = g.attrs["elapsed_s"]
+        del g.attrs["elapsed_s"]
+    assert all("elapsed_s" in r and "wall_s" not in r for r in io.read(str(out))[1][2.0])
     # an interruption while a run is being written leaves an incomplete group
     with h5py.File(out, "a") as f:
         f["runs"][io.run_name(3.0, 2)].attrs["complete"] = False

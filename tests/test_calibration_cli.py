@@ -44,7 +44,7 @@ def _synthetic_sweep(tmpdir):
                 seed=i, heading0_rad=float(ang[0, i]), t_s=units.to_si(t, "time"), com_m=com,
                 quat=_quats(ang[:, i]), impact_t_s=np.zeros(0), impact_phase_rad=np.zeros(0),
                 impact_end=np.zeros(0, int), impact_flight_s=np.zeros(0), liftoff_t_s=np.zeros(0),
-                max_penetration_m=0.0, wall_s=0.0))
+                max_penetration_m=0.0, elapsed_s=0.0))
     return path
 
 
