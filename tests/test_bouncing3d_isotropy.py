@@ -17,16 +17,20 @@ def _slide(heading_deg, cone):
     return slide(EngineSettings(cone_friction=cone), heading_deg, 200, 100)[:2]
 
 
-@pytest.mark.parametrize("cone, off_deg", [(False, 14.0), (True, 6.2)])
-def test_the_engines_friction_is_off_the_slip_by_the_documented_angle(cone, off_deg):
-    """Along a lab axis and a diagonal the friction opposes the slip; at 30 degrees it is
-    off by about 14 (pyramid) or 6 (cone) degrees and spins the rod (docs/bouncing3d.md)."""
-    for aligned in (0.0, 45.0):
-        off, spin = _slide(aligned, cone)
-        assert abs(off) < 0.5 and abs(spin) < 0.01
-    off, spin = _slide(30.0, cone)
-    assert abs(off) == pytest.approx(off_deg, abs=1.5)
-    assert abs(spin) > 0.1
+def test_the_engines_friction_is_off_the_slip_between_its_axes_less_so_with_the_cone():
+    """What the frame turns are for, not the engine's numbers (docs/bouncing3d.md gives them
+    for its pybullet version: about 14 degrees with the pyramid, 6 with the cone at 30 degrees):
+    along a lab axis and a diagonal the friction opposes the slip; between them it is off the
+    slip and spins the rod, by less with the cone than with the pyramid."""
+    offs = {}
+    for cone in (False, True):
+        for aligned in (0.0, 45.0):
+            off, spin = _slide(aligned, cone)
+            assert abs(off) < 0.5 and abs(spin) < 0.01
+        off, spin = _slide(30.0, cone)
+        assert abs(off) > 2.0 and abs(spin) > 0.1
+        offs[cone] = abs(off)
+    assert offs[True] < offs[False]
 
 
 def _final_headings(turns, cone=True, gamma=2.0):

@@ -104,7 +104,7 @@ def test_roughness_unlocks_the_flat_bounce_of_an_exact_line_contact():
                          for r in simulate(RunConfig(gamma=3.0, duration_s=3.0, seeds=seeds,
                                                      rod=rod, settings=st))]) * 1e3
     ideal, rough = par(Rod(roughness_slope_rad=0.0)), par(Rod())
-    assert np.sum(np.abs(ideal) < 1.0) >= 4, ideal
+    assert np.all(np.abs(ideal) < 1.0), ideal
     assert np.all(rough > 10.0), rough
 
 
