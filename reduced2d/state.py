@@ -89,15 +89,17 @@ def _sequential(n, h, radius, reach, rng, trials_per_rod=200):
     return (pos, theta) if placed == n else None
 
 
-def random_placement(model: ModelParams, rng: np.random.Generator, max_iterations=5000):
+def random_placement(model: ModelParams, rng: np.random.Generator, max_iterations=20000):
     """Centres (N, 2) and angles (N,) of N rods inside the wall, none overlapping.
 
     Up to SEQUENTIAL_AREA_FRACTION, rods are first added one by one at random positions and
     headings, each kept only if it overlaps no rod placed before (random sequential
     addition). Otherwise, or if that saturates, rods are dropped uniformly at random (headings
     uniform) and their overlaps removed by steepest descent of the Hertz overlap energy, so any
-    area fraction below jamming can be reached. Raises ParameterError when the packing cannot
-    be reached.
+    area fraction below jamming can be reached (the descent needs more steps the more rods:
+    2000 rods at area fraction 0.83 need more than 5,000 and fewer than 20,000, hence
+    ``max_iterations``; a placement reached in fewer steps is the same whatever the cap).
+    Raises ParameterError when the packing cannot be reached.
     """
     n, h, radius = model.n_rods, model.half_core, model.radius
     if model.area_fraction > MAX_AREA_FRACTION:
