@@ -121,6 +121,6 @@ def test_write_figures_writes_every_png(small_run, tmp_path):
 def test_write_figures_rejects_a_bad_window(small_run, tmp_path):
     with pytest.raises(ParameterError, match="tau"):
         figures.write_figures(small_run, tmp_path, tau=100.0)
-    with pytest.raises(ParameterError, match="from-time"):
+    with pytest.raises(ParameterError, match="from_time"):
         figures.write_figures(small_run, tmp_path, from_time=50.0)
     assert not list(tmp_path.iterdir())
