@@ -15,7 +15,7 @@ import sys
 from dataclasses import fields
 
 from rods_common import collision as meet, wall as stay
-from rods_common.cli import flags, guarded, json_text, strict
+from rods_common.cli import flags, guarded, json_text, strict, twin_options
 from rods_common.files import atomic_path, check_output, refuse_existing
 from rods_common.toml import load_tables
 
@@ -251,9 +251,8 @@ def cmd_wall(a):
     from .wall import run_wall, summarize_wall
     angles = parse_gammas(a.angles, "angles", *stay.ANGLE_RANGE_DEG)     # refined by the release check
     base = _base_config(a, a.gamma, a.duration, [0])
-    if a.distance_l is not None:
-        from dataclasses import replace
-        base = replace(base, wall_distance_m=a.distance_l * base.rod.length_m)
+    from dataclasses import replace
+    base = replace(base, wall_distance_m=a.distance_l * base.rod.length_m)
     with sweep_executor(a.workers, a.scheduler, own_default=True) as executor:
         run_wall(a.out, base, angles, range(a.first_seed, a.first_seed + a.seeds), executor,
                  overwrite=a.overwrite, resume=a.resume)
@@ -409,12 +408,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     w = sub.add_parser("wall", help="rods drifting into a wall at given angles -> HDF5 + stay statistics")
     w.add_argument("--gamma", type=float, required=True, help="Gamma = A w^2 / g, 0 to 10")
-    w.add_argument("--angles", default="0:80:10", help="angles of incidence [deg]: start:stop:step or a,b,c")
-    w.add_argument("--seeds", type=int, default=8, help="rods per angle")
+    twin_options(w, "wall")
     w.add_argument("--first-seed", type=int, default=0, help="seed of the first rod of each angle (default %(default)s)")
-    w.add_argument("--duration", type=float, default=20.0, help="simulated seconds per run")
-    w.add_argument("--distance-l", type=float, default=None,
-                   help=f"start distance of the centres from the wall, in rod lengths (default {stay.START_DISTANCE_L:g})")
     _add_batch_options(w)
     _add_model_options(w)
     w.set_defaults(func=cmd_wall)
@@ -425,13 +420,8 @@ def build_parser() -> argparse.ArgumentParser:
     co = sub.add_parser("collide", help="pairs of rods drifting into each other at given approach "
                                         "angles -> HDF5 + collision statistics")
     co.add_argument("--gamma", type=float, required=True, help="Gamma = A w^2 / g, 0 to 10")
-    co.add_argument("--angles", default="0:150:30",
-                    help="approach angles [deg] (0 head on, at most 150): start:stop:step or a,b,c")
-    co.add_argument("--pairs", type=int, default=8, help="pairs per angle")
+    twin_options(co, "collide")
     co.add_argument("--first-pair", type=int, default=0, help="index of the first pair of each angle (default %(default)s)")
-    co.add_argument("--duration", type=float, default=5.0, help="simulated seconds per pair")
-    co.add_argument("--separation-l", type=float, default=meet.SEPARATION_L,
-                    help="distance between the released rods' centres, in rod lengths (default %(default)s)")
     co.add_argument("--rod-rod-friction", type=float, default=None,
                     help="Coulomb coefficient of rod on rod (default 0.3, nylon on nylon)")
     _add_batch_options(co)

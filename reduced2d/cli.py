@@ -6,7 +6,7 @@ import sys
 
 
 from rods_common import collision as meet, wall as stay
-from rods_common.cli import error_line, flags, json_text, strict
+from rods_common.cli import error_line, flags, json_text, strict, twin_options
 from rods_common.files import check_output
 
 from . import config as cfg
@@ -92,35 +92,19 @@ def _parser():
                                        "(the 2D side of rods-bounce wall)")
     coll = sub.add_parser("collide", help="pairs of calibrated rods drifting into each other: their "
                                           "collisions (the 2D side of rods-bounce collide)")
-    for sp, angles, angle_help in (
-            (wall, "0:80:10", "angles of incidence (deg): start:stop:step or a,b,c"),
-            (coll, "0:150:30", "approach angles (deg; 0 head on, at most 150): start:stop:step or a,b,c")):
+    for sp, experiment in ((wall, "wall"), (coll, "collide")):
+        twin_options(sp, experiment)
         sp.add_argument("--gamma", type=float, required=True, help="calibrated Gamma of the drive")
         sp.add_argument("--aspect-ratio", "--aspect", dest="aspect", type=float, default=2.0,
                         help="aspect ratio A_r (default %(default)s)")
-        sp.add_argument("--angles", default=angles, help=angle_help)
         sp.add_argument("--seed", type=int, default=0, help="random seed")
         sp.add_argument("--calibration", default=None, help="calibration file (default: the shipped one)")
         sp.add_argument("--noise", choices=drive_table.NOISE_CHOICES, default="all",
                         help="every calibrated noise channel (default) or the axial drive only")
         sp.add_argument("--extrapolate", action="store_true", help="allow Gamma or A_r outside the calibration")
         sp.add_argument("--json", action="store_true", help="print the results as JSON")
-    wall.add_argument("--seeds", type=int, default=8,
-                      help=f"rods per angle (1 to {stay.MAX_RODS}; default %(default)s)")
-    wall.add_argument("--duration", type=float, default=20.0,
-                      help="simulated seconds per rod, as rods-bounce wall (converted with the calibration's "
-                           "t0; default %(default)s)")
-    wall.add_argument("--distance-l", type=float, default=stay.START_DISTANCE_L,
-                      help="start distance of the centres from the wall, in rod lengths (default %(default)s)")
     wall.add_argument("--wall-friction", type=float, default=None,
                       help="Coulomb coefficient of the wall (default: the model's)")
-    coll.add_argument("--pairs", type=int, default=8,
-                      help=f"pairs per angle (1 to {meet.MAX_PAIRS}; default %(default)s)")
-    coll.add_argument("--duration", type=float, default=5.0,
-                      help="simulated seconds per pair, as rods-bounce collide (converted with the "
-                           "calibration's t0; default %(default)s)")
-    coll.add_argument("--separation-l", type=float, default=meet.SEPARATION_L,
-                      help="distance between the released rods' centres, in rod lengths (default %(default)s)")
     coll.add_argument("--sample-interval", type=float, default=0.25,
                       help="time between the samples the collisions are measured on (t0; default 0.25)")
     export = sub.add_parser("export", help="the trajectory as GSD, for OVITO, freud and HOOMD's tools")

@@ -97,3 +97,34 @@ def guarded(prog: str, body, errors=(ValueError, OSError), flags_of=None) -> int
         print(f"{prog}: error: {error_line(err, flags_of)}", file=sys.stderr)
         return 2
     return 0
+
+
+def twin_options(parser: argparse.ArgumentParser, experiment: str) -> None:
+    """The options the 3D and 2D twins of the wall (``"wall"``) or collision (``"collide"``)
+    experiment share, with the defaults and limits both take (rods_common.wall / .collision):
+    the angles, the rods or pairs per angle, the simulated seconds of each, the release."""
+    from . import collision as meet, wall as stay
+    if experiment == "wall":
+        parser.add_argument("--angles", default="0:80:10",
+                            help="angles of incidence [deg]: start:stop:step or a,b,c (default %(default)s)")
+        parser.add_argument("--seeds", type=int, default=8,
+                            help=f"rods per angle (1 to {stay.MAX_RODS}; default %(default)s)")
+        parser.add_argument("--duration", type=float, default=20.0,
+                            help="simulated seconds per rod (default %(default)s; the 2D twin converts them "
+                                 "with its calibration's t0)")
+        parser.add_argument("--distance-l", type=float, default=stay.START_DISTANCE_L,
+                            help="start distance of the centres from the wall, in rod lengths (default %(default)s)")
+    elif experiment == "collide":
+        parser.add_argument("--angles", default="0:150:30",
+                            help=f"approach angles [deg] (0 head on, at most {meet.MAX_ANGLE_DEG:g}): "
+                                 "start:stop:step or a,b,c (default %(default)s)")
+        parser.add_argument("--pairs", type=int, default=8,
+                            help=f"pairs per angle (1 to {meet.MAX_PAIRS}; default %(default)s)")
+        parser.add_argument("--duration", type=float, default=5.0,
+                            help="simulated seconds per pair (default %(default)s; the 2D twin converts them "
+                                 "with its calibration's t0)")
+        parser.add_argument("--separation-l", type=float, default=meet.SEPARATION_L,
+                            help="distance between the released rods' centres, in rod lengths (default %(default)s)")
+    else:
+        raise ValueError(f"experiment must be wall or collide (got {experiment!r})")
+

@@ -94,3 +94,14 @@ def test_a_library_names_the_parameter_and_the_command_prints_its_flag(capsys):
     assert error_line(ValueError("the n_rods are bad"), {"n_rods": "--n"}) == "the n_rods are bad"
     assert collective(["run", "--n", "0", "--no-figures", "--no-progress"]) == 2
     assert capsys.readouterr().err.strip() == "rods-collective run: error: --n (n_rods) must be in [1, inf] (got 0)"
+
+
+@pytest.mark.parametrize("experiment, required", [("wall", ["--gamma", "2"]), ("collide", ["--gamma", "2"])])
+def test_the_twins_of_an_experiment_share_their_options_and_defaults(experiment, required):
+    """rods-bounce and rods-collective read the shared options of the wall and collision
+    experiments alike (rods_common.cli.twin_options): same flags, same defaults."""
+    three = parser("bouncing3d.cli").parse_args([experiment, *required, "--out", "x.h5"])
+    two = parser("reduced2d.cli").parse_args([experiment, *required])
+    shared = {"wall": ("angles", "seeds", "duration", "distance_l"),
+              "collide": ("angles", "pairs", "duration", "separation_l")}[experiment]
+    assert {k: getattr(three, k) for k in shared} == {k: getattr(two, k) for k in shared}
