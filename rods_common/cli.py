@@ -104,27 +104,21 @@ def twin_options(parser: argparse.ArgumentParser, experiment: str) -> None:
     experiment share, with the defaults and limits both take (rods_common.wall / .collision):
     the angles, the rods or pairs per angle, the simulated seconds of each, the release."""
     from . import collision as meet, wall as stay
-    if experiment == "wall":
-        parser.add_argument("--angles", default="0:80:10",
-                            help="angles of incidence [deg]: start:stop:step or a,b,c (default %(default)s)")
-        parser.add_argument("--seeds", type=int, default=8,
-                            help=f"rods per angle (1 to {stay.MAX_RODS}; default %(default)s)")
-        parser.add_argument("--duration", type=float, default=20.0,
-                            help="simulated seconds per rod (default %(default)s; the 2D twin converts them "
-                                 "with its calibration's t0)")
-        parser.add_argument("--distance-l", type=float, default=stay.START_DISTANCE_L,
-                            help="start distance of the centres from the wall, in rod lengths (default %(default)s)")
-    elif experiment == "collide":
-        parser.add_argument("--angles", default="0:150:30",
-                            help=f"approach angles [deg] (0 head on, at most {meet.MAX_ANGLE_DEG:g}): "
-                                 "start:stop:step or a,b,c (default %(default)s)")
-        parser.add_argument("--pairs", type=int, default=8,
-                            help=f"pairs per angle (1 to {meet.MAX_PAIRS}; default %(default)s)")
-        parser.add_argument("--duration", type=float, default=5.0,
-                            help="simulated seconds per pair (default %(default)s; the 2D twin converts them "
-                                 "with its calibration's t0)")
-        parser.add_argument("--separation-l", type=float, default=meet.SEPARATION_L,
-                            help="distance between the released rods' centres, in rod lengths (default %(default)s)")
-    else:
+    seconds = "(default %(default)s; the 2D twin converts them with its calibration's t0)"
+    options = {
+        "wall": (("--angles", str, "0:80:10", "angles of incidence [deg]: start:stop:step or a,b,c"),
+                 ("--seeds", int, 8, f"rods per angle (1 to {stay.MAX_RODS})"),
+                 ("--duration", float, 20.0, f"simulated seconds per rod {seconds}"),
+                 ("--distance-l", float, stay.START_DISTANCE_L,
+                  "start distance of the centres from the wall, in rod lengths")),
+        "collide": (("--angles", str, "0:150:30",
+                     f"approach angles [deg] (0 head on, at most {meet.MAX_ANGLE_DEG:g}): start:stop:step or a,b,c"),
+                    ("--pairs", int, 8, f"pairs per angle (1 to {meet.MAX_PAIRS})"),
+                    ("--duration", float, 5.0, f"simulated seconds per pair {seconds}"),
+                    ("--separation-l", float, meet.SEPARATION_L,
+                     "distance between the released rods' centres, in rod lengths"))}
+    if experiment not in options:
         raise ValueError(f"experiment must be wall or collide (got {experiment!r})")
-
+    for flag, kind, default, text in options[experiment]:
+        parser.add_argument(flag, type=kind, default=default,
+                            help=text if "%(default)s" in text else f"{text} (default %(default)s)")
