@@ -132,7 +132,7 @@ def _completed(path):
     missing or caught mid-write (a read of a live file is retried, not trusted)."""
     try:
         return len(io.completed(str(path)))
-    except (OSError, KeyError):
+    except (OSError, KeyError, RuntimeError):      # HDF5's link iteration of a half-written group
         return 0
 
 
