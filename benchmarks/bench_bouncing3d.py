@@ -34,7 +34,7 @@ def one_world(args) -> float:
 def one_crowd(args) -> float:
     import math
     import tempfile
-    from bouncing3d.crowd import CrowdConfig, run_crowd
+    from bouncing3d.experiments.crowd import CrowdConfig, run_crowd
     gamma, duration, n, seed = args
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()

@@ -9,6 +9,6 @@ circular container), scan, convergence, cli.
 from .rod import Rod
 from .bullet import EngineSettings
 from .run import RunConfig, simulate, drop_test
-from .crowd import CrowdConfig, run_crowd
+from .experiments.crowd import CrowdConfig, run_crowd
 
 __all__ = ["Rod", "EngineSettings", "RunConfig", "simulate", "drop_test", "CrowdConfig", "run_crowd"]

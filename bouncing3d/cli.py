@@ -189,7 +189,7 @@ def cmd_sweep(a):
 
 
 def cmd_scan(a):
-    from .scan import run_scan
+    from .experiments.scan import run_scan
     from .sweep import parse_gammas, executor as sweep_executor
     gammas = parse_gammas(a.gammas)
     if a.seeds < 1:
@@ -248,7 +248,7 @@ def cmd_plot(a):
 
 def cmd_wall(a):
     from .sweep import parse_gammas, executor as sweep_executor
-    from .wall import run_wall, summarize_wall
+    from .experiments.wall import run_wall, summarize_wall
     angles = parse_gammas(a.angles, "angles", *stay.ANGLE_RANGE_DEG)     # refined by the release check
     base = _base_config(a, a.gamma, a.duration, [0])
     from dataclasses import replace
@@ -260,7 +260,7 @@ def cmd_wall(a):
 
 
 def cmd_wall_summary(a):
-    from .wall import summarize_wall
+    from .experiments.wall import summarize_wall
     if not os.path.exists(a.file):
         raise FileNotFoundError(f"no such file: {a.file}")
     _print(summarize_wall(a.file), a.json)
@@ -268,7 +268,7 @@ def cmd_wall_summary(a):
 
 def cmd_collide(a):
     from dataclasses import replace
-    from .collision import RELEASE_TILT_RAD, run_collisions, summarize_collisions
+    from .experiments.collision import RELEASE_TILT_RAD, run_collisions, summarize_collisions
     from .sweep import parse_gammas, executor as sweep_executor
     angles = parse_gammas(a.angles, "angles", 0.0, meet.MAX_ANGLE_DEG)
     base = _base_config(a, a.gamma, a.duration, [0, 1])
@@ -294,7 +294,7 @@ def _print_collisions(result: dict, as_json: bool) -> None:
 
 
 def cmd_collide_summary(a):
-    from .collision import summarize_collisions
+    from .experiments.collision import summarize_collisions
     if not os.path.exists(a.file):
         raise FileNotFoundError(f"no such file: {a.file}")
     _print_collisions(summarize_collisions(a.file), a.json)
@@ -302,13 +302,13 @@ def cmd_collide_summary(a):
 
 def _crowd_work(job):
     """One seed of a crowd (a worker's job): (path, config, resume, overwrite) -> its result."""
-    from .crowd import run_crowd
+    from .experiments.crowd import run_crowd
     path, config, resume, overwrite = job
     return run_crowd(path, config, resume=resume and os.path.exists(path), overwrite=overwrite)
 
 
 def cmd_collective(a):
-    from .crowd import CrowdConfig, seed_path, summary
+    from .experiments.crowd import CrowdConfig, seed_path, summary
     from .sweep import executor as sweep_executor, run_worlds
     if not 1 <= a.seeds <= MAX_SEEDS:
         raise ValueError(f"--seeds must be in [1, {MAX_SEEDS}] (got {a.seeds})")
@@ -332,14 +332,14 @@ def cmd_collective(a):
 
 
 def cmd_collective_summary(a):
-    from .crowd import summary
+    from .experiments.crowd import summary
     if not os.path.exists(a.file):
         raise FileNotFoundError(f"no such file: {a.file}")
     _print(summary(a.file), a.json)
 
 
 def cmd_convergence(a):
-    from .convergence import convergence
+    from .experiments.convergence import convergence
     base = _base_config(a, a.gamma, a.duration, range(a.seeds))
     res = convergence(base)
     _print(res, a.json)

@@ -3,7 +3,7 @@
 Each seed is one rod.  Several rods can share a world: they collide only with
 the plate, never with each other, so each rod's motion is that of a lone rod
 (tested in tests/test_bouncing3d_engine.py), unless ``rod_rod_friction`` makes
-them collide (the two-rod collisions of :mod:`bouncing3d.collision`).  Everything here is SI and in the
+them collide (the two-rod collisions of :mod:`bouncing3d.experiments.collision`).  Everything here is SI and in the
 plate frame (the plate's top face is z = 0); lab heights are z + A sin(w t).
 """
 from __future__ import annotations

@@ -13,7 +13,7 @@ import numpy as np
 from scipy.special import ndtri
 
 from reduced2d.params import RunParams
-from reduced2d.single import free_rod_tracks
+from reduced2d.experiments.single import free_rod_tracks
 
 from . import fit, targets
 from .table import QUANTILES
@@ -47,7 +47,7 @@ def spread(q) -> float:
 
 def closure(row: dict, n_rods: int = 200, duration: float = 1000.0, discard: float = 20.0,
             dt: float = 2e-3, seed: int = 0) -> list[dict]:
-    """Free 2D rods (reduced2d.single.free_rod_tracks, ``n_rods`` for ``duration`` t0 after
+    """Free 2D rods (reduced2d.experiments.single.free_rod_tracks, ``n_rods`` for ``duration`` t0 after
     ``discard`` t0 of transient, time step ``dt``, sampled every SAMPLE_STEPS steps; each
     tau is taken as the nearest whole number of samples) with every calibrated channel of ``row``
     against its ``quantiles_3d``.  Returns one dict per (tau, channel): tau [t0], channel,

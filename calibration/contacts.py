@@ -76,10 +76,10 @@ def compare(path_3d: str, calibration=None, noise: str = "all", seed: int = 0,
     """Every case of a 3D wall file against the 2D model calibrated by ``calibration``, its
     wall's Coulomb coefficient ``wall_friction`` (None: the model's default)."""
     from bouncing3d import io
-    from bouncing3d.wall import summarize_wall
+    from bouncing3d.experiments.wall import summarize_wall
     from reduced2d import drive_table
     from reduced2d.params import ModelParams
-    from reduced2d.wall import wall_summary
+    from reduced2d.experiments.wall import wall_summary
     config, _ = io.read(path_3d)
     rows_3d = summarize_wall(path_3d)
     aspect = aspect_ratio_of(config)
@@ -106,9 +106,9 @@ def compare_collisions(path_3d: str, calibration=None, noise: str = "all", seed:
     angle) and ``by_approach`` (per Gamma and measured approach angle), each quantity in 3D
     and 2D with errors and z."""
     from bouncing3d import io
-    from bouncing3d.collision import summarize_collisions
+    from bouncing3d.experiments.collision import summarize_collisions
     from reduced2d import drive_table
-    from reduced2d.collision import collide_summary
+    from reduced2d.experiments.collision import collide_summary
     from reduced2d.params import ModelParams
     config, _ = io.read(path_3d)
     found = summarize_collisions(path_3d)

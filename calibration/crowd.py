@@ -100,7 +100,7 @@ def compare(paths_3d, calibration=None, noise: str = "all", overrides=None, from
     (kept in the folder ``keep`` if given), JSON-able (None for what is not a number): every
     compared scalar, the wall fraction in
     TIME_BINS bins of time, rho(r/R) of both, and the 3D rods standing or climbing."""
-    from bouncing3d.crowd import summary
+    from bouncing3d.experiments.crowd import summary
     from reduced2d.analysis.measure import jsonable
     if not 0.0 <= from_fraction < 1.0:
         raise ValueError(f"from_fraction must be in [0, 1), got {from_fraction}")
@@ -140,7 +140,7 @@ def figures(path_3d: str, path_2d: str, outdir: str, time_s: float | None = None
     ringed in red) and rho(r/R) of both over the second half; returns {name: path}."""
     import h5py
     from matplotlib.figure import Figure
-    from bouncing3d.crowd import CLIMBED_D, STANDING_RAD
+    from bouncing3d.experiments.crowd import CLIMBED_D, STANDING_RAD
     from reduced2d.analysis import RadialDensity
     from reduced2d.figures import draw_rods
     frames = {}

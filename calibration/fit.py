@@ -31,7 +31,8 @@ import numpy as np
 from scipy.integrate import quad
 from scipy.optimize import least_squares, minimize_scalar
 
-from reduced2d import drive_table, single
+from reduced2d import drive_table
+from reduced2d.experiments import single
 
 from . import model, targets
 

@@ -1,4 +1,4 @@
-"""Statistics of one free 2D rod of reduced2d (exact, from reduced2d.single), reduced units.
+"""Statistics of one free 2D rod of reduced2d (exact, from reduced2d.experiments.single), reduced units.
 
 Parameters are named as in the calibration file: F (m g), V ((m g)^2), gamma_friction
 (m/t0), tau_noise (t0), perpendicular_variance ((m g)^2), torque_variance ((m g d)^2),
@@ -6,7 +6,7 @@ rotational_friction (m d^2/t0), perpendicular_friction (m/t0); aspect_ratio sets
 moment of inertia.
 The displacement along the axis over tau is, over random start times, a mixture of
 Gaussians of mean (F / gamma) tau and the phase-resolved variances of
-reduced2d.single.stationary_phase_variances; the heading is fixed unless torque noise is on.
+reduced2d.experiments.single.stationary_phase_variances; the heading is fixed unless torque noise is on.
 """
 from __future__ import annotations
 
@@ -15,7 +15,7 @@ from scipy.special import ndtr
 
 from reduced2d.drive_table import OPTIONAL, TO_MODEL
 from reduced2d.params import ModelParams
-from reduced2d import single
+from reduced2d.experiments import single
 
 
 def model_params(F, V, gamma_friction, tau_noise, aspect_ratio=2.0, **optional) -> ModelParams:
@@ -98,7 +98,7 @@ def jump_heading_variance(rate, relaxation, taus) -> np.ndarray:
 def mixture_cdf(variance, rate, tau_noise, tau, mean, x) -> np.ndarray:
     """CDF at ``x`` of a displacement over ``tau`` driven by piecewise-constant noise of
     ``variance`` relaxed at ``rate`` (the phase mixture of Gaussians of
-    reduced2d.single.stationary_phase_variances), centred on ``mean``."""
+    reduced2d.experiments.single.stationary_phase_variances), centred on ``mean``."""
     w, v = single.stationary_phase_variances(variance, rate, tau_noise, [tau])
     x = np.asarray(x, float)[..., None]
     return np.sum(w[0] * ndtr((x - mean) / np.sqrt(np.maximum(v[0], 1e-300))), axis=-1)

@@ -66,7 +66,7 @@ def from_bouncing3d(runs, units: ReducedUnits) -> Tracks:
 
 
 def from_free_rods(times, positions, angles) -> Tracks:
-    """Tracks from reduced2d.single.free_rod_tracks output (S,), (S, N, 2), (S, N)."""
+    """Tracks from reduced2d.experiments.single.free_rod_tracks output (S,), (S, N, 2), (S, N)."""
     dt = float(times[1] - times[0])
     return Tracks(dt, [positions[:, i] for i in range(positions.shape[1])],
                   [np.unwrap(angles[:, i]) for i in range(angles.shape[1])],

@@ -167,14 +167,14 @@ def _t0_units(duration_s: float, t0_s: float) -> float:
 
 
 def _wall(args):
-    from .wall import wall_summary
+    from .experiments.wall import wall_summary
     angles, model, t0_s = _calibrated_rods(args, stay.ANGLE_RANGE_DEG[1], args.wall_friction)   # 90 refused by the release check
     return wall_summary(model, args.gamma, angles, args.seeds, _t0_units(args.duration, t0_s), t0_s,
                         distance_l=args.distance_l, seed=args.seed)
 
 
 def _collide(args):
-    from .collision import collide_summary
+    from .experiments.collision import collide_summary
     angles, model, t0_s = _calibrated_rods(args, meet.MAX_ANGLE_DEG)
     return collide_summary(model, args.gamma, angles, args.pairs, _t0_units(args.duration, t0_s), t0_s,
                            separation_l=args.separation_l, seed=args.seed,

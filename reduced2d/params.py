@@ -178,7 +178,7 @@ class ModelParams:
     friction_coefficient: float = parameter(0.3, "1", lo=0.0, lo_open=False, kernel="MU")
     """Rod-rod dynamic Coulomb coefficient mu: |F_t| <= mu |F_n|.  Nylon on nylon: cast nylon
     6 against itself 0.32 dynamic (Shackelford, Materials Science and Engineering Handbook,
-    CRC 2001, Table 399), the 3D rods' value too (bouncing3d.collision)."""
+    CRC 2001, Table 399), the 3D rods' value too (bouncing3d.experiments.collision)."""
     tangential_damping: float = parameter(20.0, "m / t0", lo=0.0, lo_open=False, kernel="TANGENTIAL")
     """Regularisation g_t (m / t0) of the Coulomb law: |F_t| = min(mu F_n, g_t |v_t|)."""
     wall_stiffness: float | None = parameter(None, "m g d^-3/2", lo=0.0,

@@ -175,7 +175,7 @@ def test_the_wall_and_collision_experiments_resume_what_is_missing_and_refuse_ot
     """The one harness of the 3D experiments (sweep.run_experiment): a run group left
     incomplete is run again on --resume, and only it; a resume with other settings is refused."""
     from dataclasses import replace
-    from bouncing3d import collision, wall
+    from bouncing3d.experiments import collision, wall
     base = RunConfig(gamma=2.0, duration_s=0.1)
     out = str(tmp_path / f"{kind}.h5")
 

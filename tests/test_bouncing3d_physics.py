@@ -7,7 +7,7 @@ convergence and scale checks with more statistics.
 import numpy as np
 import pytest
 
-from bouncing3d.convergence import convergence
+from bouncing3d.experiments.convergence import convergence
 from bouncing3d.bullet import EngineSettings
 from bouncing3d.rod import Rod
 from bouncing3d.run import RunConfig, simulate

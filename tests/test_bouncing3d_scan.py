@@ -1,7 +1,7 @@
 """The contact-model scan's criteria and choice rule on hand-made rows."""
 import pytest
 
-from bouncing3d.scan import criteria, choose
+from bouncing3d.experiments.scan import criteria, choose
 
 
 def rows(e, a, drift=(10, 20, 30, 40), up=0.0, cam=0.8, spread=0.7, perp=0.2):

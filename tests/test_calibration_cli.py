@@ -12,7 +12,7 @@ from bouncing3d.run import RunConfig, RunResult, heading_quaternion
 from calibration.cli import main
 from calibration.units import ReducedUnits
 from reduced2d.params import RunParams
-from reduced2d.single import free_rod_tracks
+from reduced2d.experiments.single import free_rod_tracks
 from calibration import model
 from helpers import names
 

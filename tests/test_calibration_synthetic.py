@@ -8,7 +8,7 @@ from scipy.integrate import quad
 
 from calibration import fit, model, targets
 from reduced2d.params import RunParams
-from reduced2d.single import (free_rod_tracks, stationary_axial_moments,
+from reduced2d.experiments.single import (free_rod_tracks, stationary_axial_moments,
                               stationary_heading_variance, stationary_perpendicular_variance)
 
 SAMPLE = 0.23          # t0; 23 steps of 0.01, incommensurate with tau_xi = 0.6 (all phases)
@@ -19,7 +19,7 @@ TAUS = (0.23, 0.69, 1.38, 2.76, 6.9, 13.8, 27.6)   # t0
 @functools.lru_cache(maxsize=None)
 def free_tracks(F, V, gamma, tau_noise, n_rods=256, n_samples=800, dt=0.01, seed=1,
                 discard=10.0, perpendicular_variance=0.0, torque_variance=0.0):
-    """targets.Tracks of free 2D rods from reduced2d.single.free_rod_tracks, the first
+    """targets.Tracks of free 2D rods from reduced2d.experiments.single.free_rod_tracks, the first
     ``discard`` t0 (the transient from rest) dropped."""
     p = model.model_params(F, V, gamma, tau_noise, perpendicular_variance=perpendicular_variance,
                            torque_variance=torque_variance)

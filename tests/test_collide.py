@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from rods_common import collision as meet
-from reduced2d import collision as coll2d
+from reduced2d.experiments import collision as coll2d
 from reduced2d.params import ModelParams
 
 
@@ -176,7 +176,7 @@ def test_colliding_rods_get_the_materials_asked():
 
 
 def _head_on(rod_rod_friction):
-    from bouncing3d.collision import starts
+    from bouncing3d.experiments.collision import starts
     from bouncing3d.rod import Rod
     from bouncing3d.run import RunConfig, simulate
     rod = Rod()
@@ -332,7 +332,7 @@ def test_the_collision_twins_refuse_the_same_releases_in_one_check():
     """The release limits of the collision experiment are defined once (rods_common.collision)
     and both twins refuse outside them with the parameter's name."""
     from rods_common import collision as meet
-    from bouncing3d.collision import worlds
+    from bouncing3d.experiments.collision import worlds
     from bouncing3d.run import RunConfig
     base = RunConfig(gamma=2.0, duration_s=1.0, seeds=(0, 1))
     for angles, n, separation_l, name in (([151.0], 1, 2.0, "angles"), ([0.0], 0, 2.0, "pairs"),

@@ -1,4 +1,4 @@
-"""The crowd in 3D (bouncing3d.crowd, rods-bounce collective): the world turn is a symmetry, the
+"""The crowd in 3D (bouncing3d.experiments.crowd, rods-bounce collective): the world turn is a symmetry, the
 headings do not lock onto the lab axes, rods never overlap or leave the container, a run killed
 with SIGKILL resumes bit for bit, a lone rod drifts as in the sweeps, and the 2D analyses read
 the file."""
@@ -14,8 +14,8 @@ import h5py
 import numpy as np
 
 from bouncing3d.bullet import PlateWorld
-from bouncing3d.collision import ROD_ROD_FRICTION
-from bouncing3d.crowd import CrowdConfig, WorldTurns, initial_state, run_crowd, summary
+from bouncing3d.experiments.collision import ROD_ROD_FRICTION
+from bouncing3d.experiments.crowd import CrowdConfig, WorldTurns, initial_state, run_crowd, summary
 from bouncing3d.geometry import rod_axis
 
 
@@ -73,7 +73,7 @@ def test_a_crowd_stays_inside_without_overlaps_and_reads_as_a_2d_run(tmp_path):
 
 _KILLED = """
 import sys
-from bouncing3d.crowd import CrowdConfig, run_crowd
+from bouncing3d.experiments.crowd import CrowdConfig, run_crowd
 c = CrowdConfig(gamma=3.0, n_rods=6, radius_d=5.0, duration_s=0.3, seed=5, segment_s=0.02)
 run_crowd(sys.argv[1], c, resume=len(sys.argv) > 2)
 """

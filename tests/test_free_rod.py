@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from reduced2d.params import ModelParams, RunParams
-from reduced2d.single import axial_displacement_moments, free_rod_tracks
+from reduced2d.experiments.single import axial_displacement_moments, free_rod_tracks
 
 MODEL = ModelParams(drive_mean=0.25, drive_variance=0.16, noise_time=0.6, friction=5.0)
 N_RODS = 4000

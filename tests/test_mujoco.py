@@ -150,6 +150,6 @@ def test_without_the_extra_the_command_prints_one_line():
 
 
 def test_a_crowd_needs_bullet():
-    from bouncing3d.crowd import CrowdConfig
+    from bouncing3d.experiments.crowd import CrowdConfig
     with pytest.raises(ValueError, match="engine must be 'bullet' for a crowd"):
         CrowdConfig(gamma=2.0, n_rods=10, radius_d=10.0, duration_s=1.0, seed=0, settings=MUJOCO)

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from rods_common import wall as stay
-from reduced2d import wall as wall2d
+from reduced2d.experiments import wall as wall2d
 from reduced2d.params import ModelParams
 
 
@@ -173,14 +173,14 @@ def test_survival_is_the_kaplan_meier_estimate_of_censored_stays():
 def test_the_recorded_wall_gap_is_zero_while_the_world_reports_a_wall_contact(seed):
     """The wall experiment's geometry: the wall turns with its rod in the world, and the
     recorded track is turned back, so in the recorded frame the wall stays at y =
-    wall_distance.  Recorded at every step (Gamma = 2, 1 s), the gap of bouncing3d.wall's
+    wall_distance.  Recorded at every step (Gamma = 2, 1 s), the gap of bouncing3d.experiments.wall's
     track geometry is within 1e-3 d of 0 at every step at which the world reported a wall
     contact, and never below -1e-3 d (no overlap deeper; the converse does not hold: a rod
     approaching at about 1e-4 d a step is within 1e-3 d for some 10 steps before its contact,
     and Bullet keeps zero-force points of sub-micrometre overlap)."""
     from bouncing3d.rod import Rod
     from bouncing3d.run import RunConfig, simulate
-    from bouncing3d.wall import track_geometry
+    from bouncing3d.experiments.wall import track_geometry
     wall = 0.008
     x = simulate(RunConfig(gamma=2.0, duration_s=1.0, seeds=(seed,), wall_distance_m=wall, heading_rad=1.2,
                            frame_rate_hz=20000))[0]
@@ -199,7 +199,7 @@ def test_the_twins_refuse_the_same_releases_in_one_check():
     twins refuse outside them with the parameter's name."""
     from dataclasses import replace
     from bouncing3d.run import RunConfig
-    from bouncing3d.wall import worlds
+    from bouncing3d.experiments.wall import worlds
     base = RunConfig(gamma=2.0, duration_s=1.0)
     for angles, n, distance_l, name in (([90.0], 1, 1.5, "angles"), ([0.0], 0, 1.5, "seeds"),
                                         ([0.0], stay.MAX_RODS + 1, 1.5, "seeds"), ([0.0], 1, 1.0, "distance_l")):

@@ -22,10 +22,10 @@ import numpy as np
 
 from rods_common import collision as meet
 
-from . import io
-from .geometry import rod_axis
-from .run import RunConfig, simulate
-from .sweep import run_experiment
+from .. import io
+from ..geometry import rod_axis
+from ..run import RunConfig, simulate
+from ..sweep import run_experiment
 
 #: Coulomb coefficient of rod on rod: cast nylon 6 against itself, 0.32 dynamic (Shackelford,
 #: Materials Science and Engineering Handbook, CRC 2001, Table 399)
@@ -94,7 +94,7 @@ def _heading_and_tilt(quat):
 def encounters(path: str) -> tuple[dict, dict]:
     """(config, {(gamma, angle): [encounter of each pair]}) of a collision file
     (:func:`rods_common.collision.encounter`)."""
-    from .rod import Rod
+    from ..rod import Rod
     config, runs = io.read(path)
     if config.get("kind") != "collision":
         raise ValueError(f"{path} is not a collision file (kind {config.get('kind')!r}); "
@@ -118,7 +118,7 @@ def summarize_collisions(path: str) -> dict:
     """``cases``: one row per (Gamma, angle) of a collision file
     (:func:`rods_common.collision.summary` with gamma, aspect_ratio, angle_deg, duration_s);
     ``by_approach``: per Gamma, :func:`rods_common.collision.by_approach` over all its pairs."""
-    from .rod import Rod
+    from ..rod import Rod
     config, found = encounters(path)
     aspect = round(Rod(**config["base"]["rod"]).aspect_ratio, 4)
     duration = float(config["base"]["duration_s"])

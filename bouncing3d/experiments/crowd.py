@@ -1,7 +1,7 @@
 """The crowd in 3D: N rods on the shaken plate inside a circular wall (``rods-bounce collective``).
 
 The rods are the rod of the sweeps; they collide with each other (nylon on nylon,
-:data:`bouncing3d.collision.ROD_ROD_FRICTION`) and with the wall (its material is the flat
+:data:`bouncing3d.experiments.collision.ROD_ROD_FRICTION`) and with the wall (its material is the flat
 wall's, docs/contacts.md), and are released lying at random non-overlapping positions and
 headings (:func:`rods_common.placement.random_rods`, the footprints of the cylinders, in rod
 diameters d).
@@ -38,13 +38,13 @@ import numpy as np
 from rods_common import files, h5md
 from rods_common.placement import random_rods
 
-from .bullet import EngineSettings, G_M_S2, PlateWorld
+from ..bullet import EngineSettings, G_M_S2, PlateWorld
 from .collision import ROD_ROD_FRICTION
-from .geometry import quat_mul, rod_axis
-from .actuators import PlateRoughness, SpeedDependentRestitution
-from .observers import PlateContacts
-from .rod import Rod
-from .run import FREQUENCY_HZ, initial_pose
+from ..geometry import quat_mul, rod_axis
+from ..actuators import PlateRoughness, SpeedDependentRestitution
+from ..observers import PlateContacts
+from ..rod import Rod
+from ..run import FREQUENCY_HZ, initial_pose
 
 #: Mean rate of the world turns [1/s]: a turn at every draw (TURN_CHECK_STEPS steps, 0.4 ms).
 #: A lone rod is turned 50-80 times a second, once in each flight; a world turn is common to

@@ -15,9 +15,9 @@ import numpy as np
 
 from rods_common import wall as stay
 
-from .params import ModelParams, ParameterError, RunParams
-from .simulation import PoseRecorder, Simulation
-from .state import State
+from ..params import ModelParams, ParameterError, RunParams
+from ..simulation import PoseRecorder, Simulation
+from ..state import State
 
 #: radius of the container of the wall runs (d): over 100 d along it the wall bends by 5 d
 #: and its normal turns by 0.1 rad

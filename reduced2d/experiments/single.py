@@ -7,9 +7,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .params import ModelParams, RunParams
-from .simulation import PoseRecorder, Simulation
-from .state import State
+from ..params import ModelParams, RunParams
+from ..simulation import PoseRecorder, Simulation
+from ..state import State
 
 
 def free_rod_tracks(model: ModelParams, run: RunParams, n_rods: int, sample_interval: float,

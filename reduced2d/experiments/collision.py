@@ -17,10 +17,10 @@ import numpy as np
 
 from rods_common import collision as meet
 
-from .kernels.geometry import closest_points
-from .params import ModelParams, ParameterError, RunParams
-from .simulation import PoseRecorder, Simulation
-from .state import State
+from ..kernels.geometry import closest_points
+from ..params import ModelParams, ParameterError, RunParams
+from ..simulation import PoseRecorder, Simulation
+from ..state import State
 
 #: distance between the meeting points of neighbouring pairs (d)
 PAIR_SPACING = 200.0

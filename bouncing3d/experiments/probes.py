@@ -1,6 +1,6 @@
 """The measurements behind docs/bouncing3d.md (artefacts and model choices).
 
-``python -m bouncing3d.probes [--duration S] [--seeds N]`` prints JSON: for
+``python -m bouncing3d.experiments.probes [--duration S] [--seeds N]`` prints JSON: for
 each variant of the default model, the drift along / across the axis at
 Gamma = 3 (and Gamma = 0.8 for the creep), impacts per cycle and the number of
 seeds locked in a flat, non-drifting bounce, plus drop-test restitutions.
@@ -14,10 +14,10 @@ from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
-from .bullet import EngineSettings
-from .rod import Rod
-from .run import RunConfig, simulate, drop_test
-from .stats import drift_velocity, mean_sem, impact_mask
+from ..bullet import EngineSettings
+from ..rod import Rod
+from ..run import RunConfig, simulate, drop_test
+from ..stats import drift_velocity, mean_sem, impact_mask
 
 VARIANTS = {
     "default": ({}, {}, {}),

@@ -12,8 +12,8 @@ from dataclasses import replace
 
 import numpy as np
 
-from .run import RunConfig
-from .stats import run_statistics, mean_sem
+from ..run import RunConfig
+from ..stats import run_statistics, mean_sem
 
 
 def refined(config: RunConfig) -> RunConfig:
@@ -26,7 +26,7 @@ def refined(config: RunConfig) -> RunConfig:
 
 
 def _stats(config: RunConfig):
-    from .run import simulate
+    from ..run import simulate
     out = []
     for r in simulate(config):
         out.append(run_statistics({"t_s": r.t_s, "com_m": r.com_m, "quat": r.quat,
@@ -43,7 +43,7 @@ def convergence(config: RunConfig, executor: Executor | None = None) -> dict:
     rotational_diffusion_rad2_s: values (coarse, fine), sems, the change
     fine - coarse with its combined sem, and the relative change.
     """
-    from .sweep import default_executor
+    from ..sweep import default_executor
     own = executor is None
     ex = default_executor(2) if own else executor
     try:

@@ -16,10 +16,10 @@ import numpy as np
 
 from rods_common import wall as stay
 
-from . import io
-from .run import RunConfig, simulate
-from .geometry import end_heights, rod_axis
-from .sweep import run_experiment
+from .. import io
+from ..run import RunConfig, simulate
+from ..geometry import end_heights, rod_axis
+from ..sweep import run_experiment
 
 def run_name(angle_deg: float, seed: int) -> str:
     return f"angle_{angle_deg:.2f}_seed_{seed}"
@@ -90,7 +90,7 @@ def track_geometry(rod, run: dict) -> dict:
 def summarize_wall(path: str) -> list[dict]:
     """One row per (Gamma, aspect ratio, angle) of a wall file: :func:`rods_common.wall.summary`
     with gamma, aspect_ratio, angle_deg, duration_s."""
-    from .rod import Rod
+    from ..rod import Rod
     config, runs = io.read(path)
     if config.get("kind") != "wall":
         raise ValueError(f"{path} is not a wall file (kind {config.get('kind')!r}); "

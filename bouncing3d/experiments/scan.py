@@ -12,10 +12,10 @@ from dataclasses import replace
 
 from rods_common.files import write_json
 
-from . import io
-from .run import RunConfig
-from .stats import summarize
-from .sweep import run_sweep
+from .. import io
+from ..run import RunConfig
+from ..stats import summarize
+from ..sweep import run_sweep
 
 
 def variant_name(restitution: float, roughness_slope_rad: float) -> str:
