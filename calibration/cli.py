@@ -20,7 +20,7 @@ import sys
 from rods_common.cli import error_line, flags, json_text, strict
 from rods_common.files import check_output, refuse_existing
 
-FIT_FREE = ("F", "V", "gamma_friction", "tau_noise")
+FIT_FREE = ("drive_mean", "drive_variance", "friction", "noise_time")
 
 
 def _floats(text, name):
@@ -57,12 +57,13 @@ def _parser():
     run.add_argument("--workers", type=int, default=None, help="processes for the 3D sweep")
     run.add_argument("--taus", default=",".join(map(str, (0.02, 0.05, 0.1, 0.2, 0.5, 1, 2, 5))),
                      help="intervals tau [s] of the fit (comma list)")
-    run.add_argument("--free", default="F,V,gamma_friction",
-                     help=f"fitted parameters, F and V always (from {','.join(FIT_FREE)})")
-    run.add_argument("--gamma-friction", type=float, default=5.0,
-                     help="friction gamma (m/t0) when it is not fitted (default 5)")
-    run.add_argument("--tau-noise", type=float, default=0.6,
-                     help="noise time tau_xi (t0) when it is not fitted (default 0.6, ~one plate period)")
+    run.add_argument("--free", default="drive_mean,drive_variance,friction",
+                     help=f"fitted parameters, drive_mean and drive_variance always (from "
+                          f"{','.join(FIT_FREE)}; default %(default)s)")
+    run.add_argument("--friction", "--gamma-friction", type=float, default=5.0,
+                     help="friction gamma (m/t0) when it is not fitted (default %(default)s)")
+    run.add_argument("--noise-time", "--tau-noise", type=float, default=0.6,
+                     help="noise time tau_xi (t0) when it is not fitted (default %(default)s, ~one plate period)")
     run.add_argument("--bootstrap", type=int, default=100, help="bootstrap resamples of the seeds")
     run.add_argument("--seed", type=int, default=0, help="seed of the bootstrap")
     run.add_argument("--overwrite", action="store_true", help="replace existing outputs")
@@ -153,10 +154,10 @@ def _text(summary):
     for r in summary["gammas"]:
         ks = max(m["ks"] for m in r["misfit"]) if r.get("misfit") else float("nan")
         dr = r.get("rotational_diffusion_rad2_s")
-        lines.append(f"{r['aspect_ratio']:4.3g} {r['gamma']:6.3g} {r['F']:9.4g} {r['F_err'] or 0:8.2g} {r['V']:10.4g} "
-                     f"{r['V_err'] or 0:9.2g} {r['gamma_friction']:7.4g} {r['gamma_friction_err'] or 0:6.2g} "
-                     f"{r.get('perpendicular_friction') or r['gamma_friction']:7.4g} {r['tau_noise']:6.3g} {r['chi2'] / max(r['dof'], 1):8.3g} {ks:6.3f}  "
-                     f"{r['si']['F_N']:9.3e} {r['si']['V_N2']:9.3e} "
+        lines.append(f"{r['aspect_ratio']:4.3g} {r['gamma']:6.3g} {r['drive_mean']:9.4g} {r['drive_mean_err'] or 0:8.2g} {r['drive_variance']:10.4g} "
+                     f"{r['drive_variance_err'] or 0:9.2g} {r['friction']:7.4g} {r['friction_err'] or 0:6.2g} "
+                     f"{r.get('friction_perpendicular') or r['friction']:7.4g} {r['noise_time']:6.3g} {r['chi2'] / max(r['dof'], 1):8.3g} {ks:6.3f}  "
+                     f"{r['si']['drive_mean_N']:9.3e} {r['si']['drive_variance_N2']:9.3e} "
                      f"{dr if dr is not None else float('nan'):13.3g}  {', '.join(r['at_bound']) or '-'}")
     for e in summary["excluded"]:
         lines.append(f"{e['aspect_ratio'] or float('nan'):4.3g} {e['gamma']:6.3g} excluded: {e['reason']}")
@@ -196,14 +197,15 @@ def cmd_run(a):
         raise ValueError("--gammas must not be empty (leave it out for every Gamma)")
     from rods_common.files import check_output
     check_output(a.out, "--out")
-    free = tuple(x.strip() for x in a.free.split(",") if x.strip())
+    from reduced2d.drive_table import V2_NAMES
+    free = tuple(V2_NAMES.get(x.strip(), x.strip()) for x in a.free.split(",") if x.strip())
     taus_s = tuple(_floats(a.taus, "taus"))
     refuse_existing(a.out, a.overwrite)
-    settings = {"taus_s": taus_s, "free": free, "gamma_friction": a.gamma_friction,
-                "tau_noise": a.tau_noise, "n_boot": a.bootstrap, "seed": a.seed}
+    settings = {"taus_s": taus_s, "free": free, "friction": a.friction,
+                "noise_time": a.noise_time, "n_boot": a.bootstrap, "seed": a.seed}
     from . import fit
-    fit.FitSettings(taus=taus_s, free=free, gamma_friction=a.gamma_friction,
-                    tau_noise=a.tau_noise, n_boot=a.bootstrap)      # check before a long sweep
+    fit.FitSettings(taus=taus_s, free=free, friction=a.friction,
+                    noise_time=a.noise_time, n_boot=a.bootstrap)      # check before a long sweep
     from bouncing3d.sweep import parse_gammas
     gammas = parse_gammas(a.gammas) if a.gammas else None
     sweeps = a.from_sweep or _run_sweeps(a, gammas or parse_gammas("1.5:5:0.25"))

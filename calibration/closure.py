@@ -24,8 +24,8 @@ SAMPLE_STEPS = 10               # 2D steps between samples (0.02 t0 at dt = 2e-3
 
 
 #: the row entries the closure depends on (the drive and noise channels, and the 3D quantiles)
-CLOSURE_KEYS = ("aspect_ratio", "gamma", "F", "V", "gamma_friction", "tau_noise", "perpendicular_variance",
-                "perpendicular_friction", "torque_variance", "rotational_friction", "heading_jump_rate",
+CLOSURE_KEYS = ("aspect_ratio", "gamma", "drive_mean", "drive_variance", "friction", "noise_time", "perpendicular_variance",
+                "friction_perpendicular", "torque_variance", "friction_rotational", "heading_jump_rate",
                 "quantiles_3d")
 
 

@@ -6,19 +6,19 @@ of the axial displacement, se the bootstrap standard errors over seeds, over the
 which the axis has hardly turned (<dphi^2> <= AXIAL_TURN_MAX_RAD2, the two shortest always:
 the fixed-axis formula of the 2D rod holds there; for a rod that does not tumble that is
 every tau). Free parameters by
-default F, V and gamma_friction; tau_noise is held fixed (F and gamma enter the mean only as
-F / gamma; the ballistic-to-diffusive crossover of sd(tau) fixes gamma once tau_noise is
-given, while gamma and tau_noise together are nearly degenerate). Then, with gamma and
-tau_noise fixed at the fit, the other channels: perpendicular_variance and
-perpendicular_friction on the variance of the sideways path (targets.sideways_path: the
+default F, V and friction; noise_time is held fixed (F and gamma enter the mean only as
+F / gamma; the ballistic-to-diffusive crossover of sd(tau) fixes gamma once noise_time is
+given, while gamma and noise_time together are nearly degenerate). Then, with gamma and
+noise_time fixed at the fit, the other channels: perpendicular_variance and
+friction_perpendicular on the variance of the sideways path (targets.sideways_path: the
 displacement across the moving axis, which the fixed-axis formula describes at every tau)
 at the taus <= perp_tau_max (the crossover from ballistic to diffusive gives the
-relaxation rate of the sideways velocity, perpendicular_friction for the rod of mass 1,
+relaxation rate of the sideways velocity, friction_perpendicular for the rod of mass 1,
 the variance is linear given it: a lying rod rolls sideways, so this rate is far below
-gamma_friction; a rod that turns too fast for that fit, a tumbler, keeps the friction
-gamma across, fit_noise_terms); the heading's torque_variance and rotational_friction on the
+friction; a rod that turns too fast for that fit, a tumbler, keeps the friction
+gamma across, fit_noise_terms); the heading's torque_variance and friction_rotational on the
 heading's mean square change at the taus >= turn_tau_min (the crossover of the heading from
-ballistic to diffusive gives the relaxation rate rotational_friction / I of the turning
+ballistic to diffusive gives the relaxation rate friction_rotational / I of the turning
 rate, torque_variance is linear given it; shorter taus hold the bounded rocking of the
 heading between impacts, which is not the turning that the 2D model carries).
 Uncertainties: standard deviation of the refits over bootstrap resamples of the seeds.
@@ -36,13 +36,13 @@ from reduced2d.experiments import single
 
 from . import model, targets
 
-PARAMETERS = ("F", "V", "gamma_friction", "tau_noise")
+PARAMETERS = ("drive_mean", "drive_variance", "friction", "noise_time")
 
 
 @dataclass(frozen=True)
 class FitSettings:
-    """taus (t0) of the fit; ``free`` the fitted parameters (F and V always); fixed values
-    of the others: ``gamma_friction`` (m/t0), ``tau_noise`` (t0); ``n_boot`` bootstrap
+    """taus (t0) of the fit; ``free`` the fitted parameters (drive_mean and drive_variance always); fixed values
+    of the others: ``friction`` (m/t0), ``noise_time`` (t0); ``n_boot`` bootstrap
     resamples; ``perp_tau_max`` / ``turn_tau_min`` (t0) the tau windows of the optional
     perpendicular / torque fits; ``locked_speed`` (fraction of the plate's peak speed A w):
     a seed whose drift and rms speed are both slower is phase-locked (a tumbling rod that
@@ -51,9 +51,9 @@ class FitSettings:
     over which heading jumps are counted (None: no jump process is fitted)."""
 
     taus: tuple
-    free: tuple = ("F", "V", "gamma_friction")
-    gamma_friction: float = 5.0
-    tau_noise: float = 0.6
+    free: tuple = ("drive_mean", "drive_variance", "friction")
+    friction: float = 5.0
+    noise_time: float = 0.6
     n_boot: int = 100
     seed: int = 0
     perp_tau_max: float = 4.6
@@ -64,12 +64,12 @@ class FitSettings:
 
     def __post_init__(self):
         bad = set(self.free) - set(PARAMETERS)
-        if bad or not {"F", "V"} <= set(self.free):
-            raise ValueError(f"free must contain F and V and only names from {list(PARAMETERS)} "
+        if bad or not {"drive_mean", "drive_variance"} <= set(self.free):
+            raise ValueError(f"free must contain drive_mean and drive_variance and only names from {list(PARAMETERS)} "
                              f"(got {list(self.free)})")
         if len(self.taus) < 3 or any(not (t > 0) for t in self.taus):
             raise ValueError(f"taus must be at least 3 values > 0 (got {list(self.taus)})")
-        for name, lo, hi in (("gamma_friction", 1e-3, 1e3), ("tau_noise", 0.05, 20.0)):
+        for name, lo, hi in (("friction", 1e-3, 1e3), ("noise_time", 0.05, 20.0)):
             v = getattr(self, name)
             if not (lo <= v <= hi):
                 raise ValueError(f"{name} must be in [{lo}, {hi}] (got {v})")
@@ -85,14 +85,14 @@ class FitSettings:
 
 
 def _unpack(theta, settings):
-    """theta = (drift F/gamma, log V, [log gamma], [log tau_noise]) -> (F, V, gamma, tau)."""
+    """theta = (drift F/gamma, log V, [log gamma], [log noise_time]) -> (F, V, gamma, tau)."""
     free = settings.free
     k = 2
-    g = settings.gamma_friction
-    if "gamma_friction" in free:
+    g = settings.friction
+    if "friction" in free:
         g, k = float(np.exp(theta[k])), k + 1
-    tx = settings.tau_noise
-    if "tau_noise" in free:
+    tx = settings.noise_time
+    if "noise_time" in free:
         tx = float(np.exp(theta[k]))
     return theta[0] * g, float(np.exp(theta[1])), g, tx
 
@@ -111,19 +111,19 @@ def _residuals(theta, taus, stat, se, settings):
 
 def _start(taus, stat, se, settings):
     """Starting point: drift from the means, V from the largest-tau variance, best gamma of a
-    coarse grid (and of a tau_noise grid if it is free)."""
+    coarse grid (and of a noise_time grid if it is free)."""
     w = 1 / se["mean_par"] ** 2
     drift = float(np.sum(w * taus * stat["mean_par"]) / np.sum(w * taus * taus))
-    gammas = np.geomspace(0.03, 30, 13) if "gamma_friction" in settings.free else [settings.gamma_friction]
-    tnoise = np.geomspace(0.1, 5, 5) if "tau_noise" in settings.free else [settings.tau_noise]
+    gammas = np.geomspace(0.03, 30, 13) if "friction" in settings.free else [settings.friction]
+    tnoise = np.geomspace(0.1, 5, 5) if "noise_time" in settings.free else [settings.noise_time]
     best = None
     for g in gammas:
         for tx in tnoise:
             V = max(stat["sd_par"][-1] ** 2 / taus[-1] * g * g / tx, 1e-12)
             theta = [drift, np.log(V)]
-            if "gamma_friction" in settings.free:
+            if "friction" in settings.free:
                 theta.append(np.log(g))
-            if "tau_noise" in settings.free:
+            if "noise_time" in settings.free:
                 theta.append(np.log(tx))
             cost = np.sum(_residuals(np.array(theta), taus, stat, se, settings) ** 2)
             if best is None or cost < best[0]:
@@ -132,24 +132,24 @@ def _start(taus, stat, se, settings):
 
 
 def fit_axial(taus, stat, se, settings, start=None):
-    """Least-squares fit of (F, V, gamma, tau_noise) to pooled statistics (dict of (T,)
+    """Least-squares fit of (F, V, gamma, noise_time) to pooled statistics (dict of (T,)
     arrays mean_par, sd_par [d]) with standard errors ``se``. Returns (params dict, chi2,
     theta)."""
     se = {k: _floor(se[k], stat[k]) for k in ("mean_par", "sd_par")}
     theta0 = _start(taus, stat, se, settings) if start is None else np.asarray(start, float)
-    # log gamma in [1e-3, 1e3] m/t0; log tau_noise in [0.05, 20] t0 (at 0.05 t0 the
+    # log gamma in [1e-3, 1e3] m/t0; log noise_time in [0.05, 20] t0 (at 0.05 t0 the
     # variance already sums ~5000 noise blocks per 5 s interval)
     lo = [-np.inf, -40.0] + [np.log(1e-3), np.log(0.05)][:len(theta0) - 2]
     hi = [np.inf, 10.0] + [np.log(1e3), np.log(20.0)][:len(theta0) - 2]
-    if "gamma_friction" not in settings.free and "tau_noise" in settings.free:
+    if "friction" not in settings.free and "noise_time" in settings.free:
         lo[2], hi[2] = np.log(0.05), np.log(20.0)
     res = least_squares(_residuals, np.clip(theta0, lo, hi), args=(taus, stat, se, settings),
                         bounds=(lo, hi), x_scale="jac", xtol=1e-10, ftol=1e-10)
     F, V, g, tx = _unpack(res.x, settings)
-    return {"F": F, "V": V, "gamma_friction": g, "tau_noise": tx}, float(2 * res.cost), res.x
+    return {"drive_mean": F, "drive_variance": V, "friction": g, "noise_time": tx}, float(2 * res.cost), res.x
 
 
-# 1/t0: rotational_friction / I of the heading fit.  A rate far above 1 / (shortest fitted
+# 1/t0: friction_rotational / I of the heading fit.  A rate far above 1 / (shortest fitted
 # tau, 0.5 s = 23 t0) leaves the free heading diffusive at every tau, so the heading
 # statistics measure only D_r there (the first fits sat at their bound, 10).  The turning of
 # two colliding rods does measure it: at A_r = 2, Gamma = 2 the 3D collisions' heading
@@ -177,9 +177,9 @@ def at_bound(row: dict) -> list:
     the sideways-path rule fitted it, in SIDEWAYS_RATE_BOUNDS): their value is the bound, and
     the spread of their bootstrap fits is not an error of a measurement."""
     inertia = model.model_params(0, 0, 1, 1, aspect_ratio=row.get("aspect_ratio", 2.0)).inertia
-    checks = [("rotational_friction", row.get("rotational_friction"), inertia, HEADING_RATE_BOUNDS)]
+    checks = [("friction_rotational", row.get("friction_rotational"), inertia, HEADING_RATE_BOUNDS)]
     if row.get("sideways_rule") == "rolling":
-        checks.append(("perpendicular_friction", row.get("perpendicular_friction"), 1.0, SIDEWAYS_RATE_BOUNDS))
+        checks.append(("friction_perpendicular", row.get("friction_perpendicular"), 1.0, SIDEWAYS_RATE_BOUNDS))
     out = []
     for name, value, scale, bounds in checks:
         if value is not None and any(abs(value / scale - b) <= AT_BOUND_RTOL * b for b in bounds):
@@ -211,34 +211,34 @@ def fit_rate_and_variance(y, se, unit, bounds):
     return v, float(np.exp(best.x)), chi2
 
 
-def fit_heading(taus, msd, se, tau_noise, aspect_ratio, jump_rate=0.0):
-    """(torque_variance, rotational_friction, chi2) of the heading channel: the 2D
+def fit_heading(taus, msd, se, noise_time, aspect_ratio, jump_rate=0.0):
+    """(torque_variance, friction_rotational, chi2) of the heading channel: the 2D
     heading-change variance V_t u(tau; gamma_r) + the jumps' (at ``jump_rate``, 1/t0,
     model.jump_heading_variance) fitted to ``msd`` (T,) [rad^2] with errors ``se``;
     V_t linear given gamma_r (>= 0), gamma_r / I searched in
     HEADING_RATE_BOUNDS (log scale)."""
-    inertia = model.model_params(0, 0, 1, tau_noise, aspect_ratio=aspect_ratio).inertia
+    inertia = model.model_params(0, 0, 1, noise_time, aspect_ratio=aspect_ratio).inertia
     vt, rate, chi2 = fit_rate_and_variance(
-        msd, se, lambda k: (model.unit_heading_variance(k * inertia, tau_noise, taus, aspect_ratio),
+        msd, se, lambda k: (model.unit_heading_variance(k * inertia, noise_time, taus, aspect_ratio),
                             model.jump_heading_variance(jump_rate, k, taus)),
         HEADING_RATE_BOUNDS)
     return vt, rate * inertia, chi2
 
 
-def fit_sideways(taus, var_side, se, tau_noise, turning_variance=0.0):
-    """(perpendicular_variance, perpendicular_friction, chi2): the fixed-axis perpendicular
+def fit_sideways(taus, var_side, se, noise_time, turning_variance=0.0):
+    """(perpendicular_variance, friction_perpendicular, chi2): the fixed-axis perpendicular
     variance (Vp + turning_variance) u(tau; gamma_perp) fitted to the sideways-path
     variance ``var_side`` (T,) [d^2] with errors ``se``, gamma_perp (m/t0, the rod's mass 1)
     in SIDEWAYS_RATE_BOUNDS.  ``turning_variance`` ((m g)^2, from the function of that name)
     is the sideways force that the turning of a moving axis makes, there whatever Vp is."""
     return fit_rate_and_variance(
-        var_side, se, lambda g: (u := model.unit_perpendicular_variance(g, tau_noise, taus),
+        var_side, se, lambda g: (u := model.unit_perpendicular_variance(g, noise_time, taus),
                                  turning_variance * u),
         SIDEWAYS_RATE_BOUNDS)
 
 
 def turning_variance(params: dict) -> float:
-    """Sideways force variance ((m g)^2, for noise drawn every tau_noise) that the turning
+    """Sideways force variance ((m g)^2, for noise drawn every noise_time) that the turning
     of the axis makes on a rod moving along it.  In the frame of the axis the sideways
     velocity gets -omega v_par, white on the scale of the sideways relaxation: its spectral
     density at 0 is (F / gamma)^2 S_omega(0) + int S_v S_omega dw / 2 pi (small turns of
@@ -258,22 +258,22 @@ def turning_variance(params: dict) -> float:
 
 
 def fit_noise_terms(taus, stat, se, params, settings, rolling=None):
-    """{perpendicular_variance, perpendicular_friction, torque_variance,
-    rotational_friction, heading_jump_rate, perpendicular_chi2, heading_chi2, rolling} for
-    the gamma and tau_noise of ``params``.  ``rolling`` which sideways rule (None: decide):
+    """{perpendicular_variance, friction_perpendicular, torque_variance,
+    friction_rotational, heading_jump_rate, perpendicular_chi2, heading_chi2, rolling} for
+    the gamma and noise_time of ``params``.  ``rolling`` which sideways rule (None: decide):
     True the sideways-path fit (fit_sideways), valid while the axis turns by little within
     one sideways relaxation time, 2 D_r / gamma_perp <= SMALL_TURN_RAD2; False (a rod that
     turns faster, the tumblers) the friction across the axis equal to gamma and
     perpendicular_variance fitted to the perpendicular displacement where the axis has
     hardly turned (<dphi^2> <= PERP_TURN_MAX_RAD2, the shortest tau always)."""
-    g, tx = params["gamma_friction"], params["tau_noise"]
+    g, tx = params["friction"], params["noise_time"]
     turn = taus >= settings.turn_tau_min * (1 - 1e-9)
     if turn.sum() < 2:                   # tracks too short for the window: the two longest taus
         turn = np.arange(taus.size) >= taus.size - 2
     jr = float(stat["jump_rate"][0]) if "jump_rate" in stat else 0.0
     vt, gr, chi2 = fit_heading(taus[turn], stat["msd_turn"][turn], se["msd_turn"][turn], tx,
                                settings.aspect_ratio, jr)
-    heading = {"torque_variance": vt, "rotational_friction": gr, "heading_jump_rate": jr}
+    heading = {"torque_variance": vt, "friction_rotational": gr, "heading_jump_rate": jr}
     short = taus <= settings.perp_tau_max * (1 + 1e-9)
     if rolling is not False:
         side = short.copy()
@@ -289,14 +289,14 @@ def fit_noise_terms(taus, stat, se, params, settings, rolling=None):
         u = model.unit_perpendicular_variance(g, tx, taus[fixed])
         vp, gp = max(float(np.sum(w * u * y) / np.sum(w * u * u)), 0.0), g
         side_chi2 = float(np.sum(w * (vp * u - y) ** 2))
-    return {"perpendicular_variance": vp, "perpendicular_friction": gp, **heading,
+    return {"perpendicular_variance": vp, "friction_perpendicular": gp, **heading,
             "perpendicular_chi2": side_chi2, "heading_chi2": chi2, "rolling": bool(rolling)}
 
 
 def rotational_diffusion(p: dict) -> float:
     """Long-tau D_r (rad^2/t0) of the 2D rod: the torque noise's V_t tau_xi / (2 gamma_r^2)
     plus the jumps' rate <u^2> / 2."""
-    return (p["torque_variance"] * p["tau_noise"] / (2 * p["rotational_friction"] ** 2)
+    return (p["torque_variance"] * p["noise_time"] / (2 * p["friction_rotational"] ** 2)
             + p.get("heading_jump_rate", 0.0) * model.JUMP_MEAN_SQUARE / 2)
 
 
@@ -397,13 +397,13 @@ def fit_gamma(tracks: targets.Tracks, settings: FitSettings, plate_speed: float 
     params.update(noise)
     for k in list(params):
         vals = np.array([b[k] for b in boots])
-        fixed = k in ("gamma_friction", "tau_noise") and k not in settings.free
+        fixed = k in ("friction", "noise_time") and k not in settings.free
         row[k] = float(params[k])
         row[k + "_err"] = None if fixed else float(np.std(vals, ddof=1))
-    drift = np.array([b["F"] / b["gamma_friction"] for b in boots])
-    row["drift"], row["drift_err"] = params["F"] / params["gamma_friction"], float(np.std(drift, ddof=1))
-    diff = np.array([b["V"] * b["tau_noise"] / (2 * b["gamma_friction"] ** 2) for b in boots])
-    row["diffusivity"] = params["V"] * params["tau_noise"] / (2 * params["gamma_friction"] ** 2)
+    drift = np.array([b["drive_mean"] / b["friction"] for b in boots])
+    row["drift"], row["drift_err"] = params["drive_mean"] / params["friction"], float(np.std(drift, ddof=1))
+    diff = np.array([b["drive_variance"] * b["noise_time"] / (2 * b["friction"] ** 2) for b in boots])
+    row["diffusivity"] = params["drive_variance"] * params["noise_time"] / (2 * params["friction"] ** 2)
     row["diffusivity_err"] = float(np.std(diff, ddof=1))
     rot = np.array([rotational_diffusion(b) for b in boots])
     row["rotational_diffusion"] = rotational_diffusion(params)

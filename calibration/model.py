@@ -1,9 +1,9 @@
 """Statistics of one free 2D rod of reduced2d (exact, from reduced2d.experiments.single), reduced units.
 
-Parameters are named as in the calibration file: F (m g), V ((m g)^2), gamma_friction
-(m/t0), tau_noise (t0), perpendicular_variance ((m g)^2), torque_variance ((m g d)^2),
-rotational_friction (m d^2/t0), perpendicular_friction (m/t0); aspect_ratio sets the
-moment of inertia.
+Parameters are named as in the model and the calibration file: drive_mean F (m g),
+drive_variance V ((m g)^2), friction gamma (m/t0), noise_time tau_xi (t0),
+perpendicular_variance ((m g)^2), torque_variance ((m g d)^2), friction_rotational
+(m d^2/t0), friction_perpendicular (m/t0); aspect_ratio sets the moment of inertia.
 The displacement along the axis over tau is, over random start times, a mixture of
 Gaussians of mean (F / gamma) tau and the phase-resolved variances of
 reduced2d.experiments.single.stationary_phase_variances; the heading is fixed unless torque noise is on.
@@ -13,24 +13,25 @@ from __future__ import annotations
 import numpy as np
 from scipy.special import ndtr
 
-from reduced2d.drive_table import OPTIONAL, TO_MODEL
+from reduced2d.drive_table import OPTIONAL
 from reduced2d.params import ModelParams
 from reduced2d.experiments import single
 
 
-def model_params(F, V, gamma_friction, tau_noise, aspect_ratio=2.0, **optional) -> ModelParams:
+def model_params(drive_mean, drive_variance, friction, noise_time, aspect_ratio=2.0,
+                 **optional) -> ModelParams:
     """A one-rod ModelParams with this drive: the required channels of a calibration row and,
-    by name, any of its optional ones (``drive_table.OPTIONAL``), named as in a row and mapped
-    by ``drive_table.TO_MODEL``; a channel not given or None takes the model's default (the
-    friction across the axis equal to gamma; the rotational friction gamma times the moment
-    of inertia; no perpendicular or torque noise, no jumps)."""
-    row = {"F": F, "V": V, "gamma_friction": gamma_friction, "tau_noise": tau_noise}
+    by name, any of its optional ones (``drive_table.OPTIONAL``); a channel not given or None
+    takes the model's default (the friction across the axis equal to gamma; the rotational
+    friction gamma times the moment of inertia; no perpendicular or torque noise, no jumps)."""
+    row = {"drive_mean": drive_mean, "drive_variance": drive_variance, "friction": friction,
+           "noise_time": noise_time}
     unknown = set(optional) - set(OPTIONAL)
     if unknown:
         raise TypeError(f"model_params got an unknown channel {sorted(unknown)[0]!r}")
     row.update(optional)
     return ModelParams(n_rods=1, aspect_ratio=float(aspect_ratio),
-                       **{TO_MODEL.get(k, k): float(v) for k, v in row.items() if v is not None})
+                       **{k: float(v) for k, v in row.items() if v is not None})
 
 
 def axial_mean_sd(p: ModelParams, taus):
@@ -69,19 +70,19 @@ def axial_pdf(p: ModelParams, tau: float, x) -> np.ndarray:
     return np.sum(w[0] * np.exp(-(x - mean) ** 2 / (2 * var)) / np.sqrt(2 * np.pi * var), axis=-1)
 
 
-def unit_perpendicular_variance(perpendicular_friction, tau_noise, taus) -> np.ndarray:
+def unit_perpendicular_variance(friction_perpendicular, noise_time, taus) -> np.ndarray:
     """Perpendicular displacement variance [d^2] of a rod whose axis is held fixed, per unit
     perpendicular_variance, (T,)."""
     return single.stationary_perpendicular_variance(
-        model_params(0.0, 0.0, 1.0, tau_noise, perpendicular_variance=1.0,
-                     perpendicular_friction=perpendicular_friction), taus)
+        model_params(0.0, 0.0, 1.0, noise_time, perpendicular_variance=1.0,
+                     friction_perpendicular=friction_perpendicular), taus)
 
 
-def unit_heading_variance(rotational_friction, tau_noise, taus, aspect_ratio=2.0) -> np.ndarray:
+def unit_heading_variance(friction_rotational, noise_time, taus, aspect_ratio=2.0) -> np.ndarray:
     """Heading-change variance [rad^2] per unit torque_variance, (T,)."""
     return single.stationary_heading_variance(
-        model_params(0.0, 0.0, 1.0, tau_noise, torque_variance=1.0,
-                     rotational_friction=rotational_friction, aspect_ratio=aspect_ratio), taus)
+        model_params(0.0, 0.0, 1.0, noise_time, torque_variance=1.0,
+                     friction_rotational=friction_rotational, aspect_ratio=aspect_ratio), taus)
 
 
 JUMP_MEAN_SQUARE = np.pi ** 2 / 3     # <u^2> of a jump's turn u, uniform in (-pi, pi)

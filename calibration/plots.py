@@ -23,8 +23,8 @@ def drive_vs_gamma(data: dict, path: str) -> str:
     rows = data["gammas"]
     g = np.array([r["gamma"] for r in rows])
     fig, ax = plt.subplots(1, 3, figsize=(11, 3.4))
-    for a, key, label in ((ax[0], "F", "F (m g)"), (ax[1], "V", "V ((m g)$^2$)"),
-                          (ax[2], "gamma_friction", r"$\gamma$ (m / t$_0$)")):
+    for a, key, label in ((ax[0], "drive_mean", "F (m g)"), (ax[1], "drive_variance", "V ((m g)$^2$)"),
+                          (ax[2], "friction", r"$\gamma$ (m / t$_0$)")):
         err = [r.get(key + "_err") or 0.0 for r in rows]
         a.errorbar(g, [r[key] for r in rows], yerr=err, fmt="o-", ms=4, capsize=2, label="fit to 3D")
         a.set_xlabel(r"$\Gamma$")
@@ -50,7 +50,7 @@ def pdfs(data: dict, path: str) -> str:
     nr = int(np.ceil(n / cols))
     fig, axes = plt.subplots(nr, cols, figsize=(3.2 * cols, 2.6 * nr), squeeze=False)
     for a, r in zip(axes.flat, rows):
-        p = model.model_params(r["F"], r["V"], r["gamma_friction"], r["tau_noise"])
+        p = model.model_params(r["drive_mean"], r["drive_variance"], r["friction"], r["noise_time"])
         top = 0.0
         for k, h in enumerate(r.get("pdf_3d", [])):
             m = min(r["misfit"], key=lambda e: abs(e["tau"] - h["tau"]))

@@ -152,7 +152,7 @@ def fit_sweep(config: dict, runs: dict, settings_s: dict, gammas=None, progress=
     data = {"schema": drive_table.SCHEMA, "schema_version": drive_table.SCHEMA_VERSION,
             "units": {"system": "reduced", **units.to_dict()},
             "fitted": list(settings.free),
-            "fixed": {k: getattr(settings, k) for k in ("gamma_friction", "tau_noise")
+            "fixed": {k: getattr(settings, k) for k in ("friction", "noise_time")
                       if k not in settings.free},
             "distance": ("chi2 = sum over tau of ((mean_2D - mean_3D)/se)^2 + ((sd_2D - sd_3D)/se)^2 "
                          "of the axial displacement, se = bootstrap standard errors over seeds"),

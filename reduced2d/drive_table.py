@@ -1,24 +1,28 @@
-"""Calibration files: the 2D drive (F, V, friction, noise time, ...) against aspect ratio
-and Gamma.
+"""Calibration files: the 2D drive (drive_mean F, drive_variance V, friction, noise_time, ...)
+against aspect ratio and Gamma.
 
 Written by the ``calibration`` package, read here so that ``rods-collective`` can take its
 drive from one (reduced2d never imports calibration). JSON, schema
-``polarrods.calibration`` version 2::
+``polarrods.calibration`` version 3::
 
-    {"schema": "polarrods.calibration", "schema_version": 2,
+    {"schema": "polarrods.calibration", "schema_version": 3,
      "units": {"system": "reduced", "length_m": d, "mass_kg": m, "g_m_s2": g, "time_s": t0, ...},
      "fitted": [...], "fixed": {...}, "distance": "...", "taus_s": [...],
      "aspect_ratios": [1.1, 1.5, 2.0, ...],
-     "gammas": [{"aspect_ratio", "gamma", "F", "F_err", "V", "V_err", "gamma_friction",
-                 "tau_noise", "perpendicular_variance", "perpendicular_friction", "torque_variance",
-                 "rotational_friction", "heading_jump_rate", "misfit", ...}, ...],
+     "gammas": [{"aspect_ratio", "gamma", "drive_mean", "drive_mean_err", "drive_variance",
+                 "drive_variance_err", "friction", "noise_time", "perpendicular_variance",
+                 "friction_perpendicular", "torque_variance", "friction_rotational",
+                 "heading_jump_rate", "misfit", ...}, ...],
      "excluded": [{"aspect_ratio", "gamma", "excluded"}, ...], "provenance": {...}}
 
-Values in reduced units of each row's own rod: F (m g), V ((m g)^2), gamma_friction (m/t0),
-tau_noise (t0), perpendicular_variance ((m g)^2), perpendicular_friction (m/t0; absent:
-equal to gamma_friction), torque_variance ((m g d)^2), rotational_friction (m d^2/t0),
-heading_jump_rate (1/t0).  Version-1 files (one rod, no aspect_ratio) are read as the
-table of the aspect ratio of their provenance rod (2 if it is not recorded).
+A row names the calibrated parameters as the model does (reduced2d.params.ModelParams, the
+fields declared ``calibrated``), in reduced units of each row's own rod: drive_mean (m g),
+drive_variance ((m g)^2), friction (m/t0), noise_time (t0), perpendicular_variance ((m g)^2),
+friction_perpendicular (m/t0; absent: equal to friction), torque_variance ((m g d)^2),
+friction_rotational (m d^2/t0), heading_jump_rate (1/t0).  Older files are read through
+:func:`migrate`: version 2 named them F, V, gamma_friction, tau_noise, perpendicular_friction,
+rotational_friction (``V2_NAMES``); version 1 (one rod, no aspect_ratio) is read as the table
+of the aspect ratio of its provenance rod (2 if it is not recorded).
 """
 from __future__ import annotations
 
@@ -33,23 +37,31 @@ from rods_common.files import refuse_existing, write_text
 from .params import calibrated
 from .shape import PAPER_T0_S
 
-SCHEMA, SCHEMA_VERSION = "polarrods.calibration", 2
+SCHEMA, SCHEMA_VERSION = "polarrods.calibration", 3
+#: version-2 names of the calibrated parameters -> their names (the model's) from version 3
+V2_NAMES = {"F": "drive_mean", "V": "drive_variance", "gamma_friction": "friction",
+            "tau_noise": "noise_time", "perpendicular_friction": "friction_perpendicular",
+            "rotational_friction": "friction_rotational"}
+#: version-2 names of their SI values -> version 3
+V2_SI_NAMES = {"F_N": "drive_mean_N", "V_N2": "drive_variance_N2", "gamma_friction_kg_s": "friction_kg_s",
+               "tau_noise_s": "noise_time_s", "perpendicular_friction_kg_s": "friction_perpendicular_kg_s",
+               "rotational_friction_kg_m2_s": "friction_rotational_kg_m2_s"}
 DEFAULT_PATH = Path(__file__).with_name("default_calibration.json")
 
 
 def vocabulary(model_class=None) -> tuple:
-    """(required, optional, frictions, to_model) of a calibration row, from the declarations of
-    the calibrated parameters (reduced2d.params.parameter): {name: lower bound (None: > 0)} of
-    the required ones, the names of the optional ones, the optional ones kept above 0 when
-    extrapolated, and {row name: ModelParams field} where the two differ."""
+    """(required, optional, frictions) of a calibration row, from the declarations of the
+    calibrated parameters (reduced2d.params.parameter): {name: lower bound (None: > 0)} of the
+    required ones, the names of the optional ones, and the optional ones kept above 0 when
+    extrapolated."""
     fields = calibrated(model_class)
     required = {k: None if f.metadata["positive"] else 0.0 for k, f in fields.items() if f.metadata["required"]}
     optional = tuple(k for k, f in fields.items() if not f.metadata["required"])
     frictions = tuple(k for k in optional if fields[k].metadata["positive"])
-    return required, optional, frictions, {k: f.name for k, f in fields.items() if k != f.name}
+    return required, optional, frictions
 
 
-REQUIRED, OPTIONAL, FRICTIONS, TO_MODEL = vocabulary()
+REQUIRED, OPTIONAL, FRICTIONS = vocabulary()
 NOISE_CHOICES = ("all", "axial")    # every calibrated channel / the paper's F and V only
 
 
@@ -66,8 +78,7 @@ def validate(data, source: str = "calibration") -> None:
     if not isinstance(data, dict) or data.get("schema") != SCHEMA:
         got = data.get("schema") if isinstance(data, dict) else type(data).__name__
         raise CalibrationError(f"{source} is not a calibration file (schema {got!r}, expected {SCHEMA!r})")
-    if data.get("schema_version") == 1:
-        data = migrate_v1(data)
+    data = migrate(data)
     if data.get("schema_version") != SCHEMA_VERSION:
         raise CalibrationError(f"{source}: schema_version must be {SCHEMA_VERSION} "
                                f"(got {data.get('schema_version')!r})")
@@ -104,6 +115,54 @@ def validate(data, source: str = "calibration") -> None:
         raise CalibrationError(f"{source}: an (aspect ratio, Gamma) appears twice ({sorted(seen)})")
 
 
+def migrate(data: dict) -> dict:
+    """A table of any earlier version as the current one (1 -> 2 -> 3); others unchanged."""
+    if data.get("schema_version") == 1:
+        data = migrate_v1(data)
+    if data.get("schema_version") == 2:
+        data = migrate_v2(data)
+    return data
+
+
+def _renamed(mapping: dict, names: dict) -> dict:
+    """``mapping`` with its keys (and their ``_err`` twins) renamed by ``names``."""
+    out = {}
+    for k, v in mapping.items():
+        base, tail = (k[:-4], "_err") if k.endswith("_err") else (k, "")
+        out[names[base] + tail if base in names else k] = v
+    return out
+
+
+def migrate_v2(data: dict) -> dict:
+    """A version-2 table as version 3: the calibrated parameters under the model's names
+    (V2_NAMES) in its rows (values, errors, SI values, the parameters at a bound), its fitted
+    and fixed parameters and its fit settings; nothing else changes."""
+    out = dict(data, schema_version=3)
+    rename = lambda names: [V2_NAMES.get(k, k) for k in names]       # noqa: E731
+    if isinstance(data.get("fitted"), list):
+        out["fitted"] = rename(data["fitted"])
+    if isinstance(data.get("fixed"), dict):
+        out["fixed"] = _renamed(data["fixed"], V2_NAMES)
+    if isinstance(data.get("settings"), dict):
+        out["settings"] = _renamed(data["settings"], V2_NAMES)
+        if isinstance(out["settings"].get("free"), list):
+            out["settings"]["free"] = rename(out["settings"]["free"])
+    for key in ("gammas", "excluded"):
+        if not isinstance(data.get(key), list):
+            continue
+        rows = []
+        for r in data[key]:
+            if isinstance(r, dict):
+                r = _renamed(r, V2_NAMES)
+                if isinstance(r.get("si"), dict):
+                    r["si"] = _renamed(r["si"], V2_SI_NAMES)
+                if isinstance(r.get("at_bound"), list):
+                    r["at_bound"] = rename(r["at_bound"])
+            rows.append(r)
+        out[key] = rows
+    return out
+
+
 def migrate_v1(data: dict) -> dict:
     """A version-1 table (one rod) as version 2: every row gets the aspect ratio of the rod
     recorded in its provenance (l / d to 2 decimals; 2 if none is recorded)."""
@@ -130,7 +189,7 @@ def read(path=None) -> dict:
     except (UnicodeDecodeError, json.JSONDecodeError) as e:
         raise CalibrationError(f"{path} is not a calibration file (not JSON: {e.__class__.__name__})") from None
     validate(data, str(path))
-    return migrate_v1(data) if data.get("schema_version") == 1 else data
+    return migrate(data)
 
 
 def write(path, data: dict, overwrite: bool = False) -> None:
@@ -146,8 +205,7 @@ class DriveTable:
 
     def __init__(self, data: dict, source: str = "calibration"):
         validate(data, source)
-        if data.get("schema_version") == 1:
-            data = migrate_v1(data)
+        data = migrate(data)
         self.data, self.source = data, source
         self.rows = sorted(data["gammas"], key=lambda r: (r["aspect_ratio"], r["gamma"]))
         self.aspect_ratios = np.array(sorted({r["aspect_ratio"] for r in self.rows}), float)
@@ -254,7 +312,7 @@ class DriveTable:
             ys = [float(r[name]) for r in self.rows if r.get(name) is not None]
             floor = 0.0 if REQUIRED.get(name, 0.0) is not None and name not in FRICTIONS \
                 else 1e-3 * min(ys)
-            out[TO_MODEL.get(name, name)] = float(max(v, floor))
+            out[name] = float(max(v, floor))
         return out
 
 

@@ -52,7 +52,7 @@ def spherocylinder_inertia(aspect_ratio):
 
 def parameter(default, unit: str, *, lo=None, hi=None, lo_open=True, hi_open=False,
               integer=False, default_from=None, flag=None, help=None, kernel=None,
-              calibration=None, required=False, positive=False, si=None,
+              calibrated=False, required=False, positive=False, si=None,
               stored_before=dataclasses.MISSING):
     """A parameter's one declaration, as a dataclass field with its metadata.
 
@@ -60,14 +60,14 @@ def parameter(default, unit: str, *, lo=None, hi=None, lo_open=True, hi_open=Fal
     a function of the parameters, checked after the fixed bounds); default_from: a function
     of the parameters giving the value when None is passed; flag, help: its option of
     ``rods-collective run`` (None: no option); kernel: the coefficient of
-    :mod:`.kernels.layout` it fills (a name, or (name, function of the value)); calibration:
-    its name in a calibration row (:mod:`.drive_table`), ``required`` there or optional, and
+    :mod:`.kernels.layout` it fills (a name, or (name, function of the value)); calibrated:
+    a calibration row (:mod:`.drive_table`) gives it, under its own name, ``required`` there or optional, and
     ``positive`` if a calibration must keep it above 0 (a friction, the noise time); si:
     (SI name, dimension of calibration.units) of the calibrated value; stored_before: the
     value runs had before the parameter existed (their stored configuration lacks it)."""
     meta = {"unit": unit, "lo": lo, "hi": hi, "lo_open": lo_open, "hi_open": hi_open,
             "integer": integer, "default_from": default_from, "flag": flag, "help": help,
-            "kernel": kernel, "calibration": calibration, "required": required, "positive": positive,
+            "kernel": kernel, "calibrated": calibrated, "required": required, "positive": positive,
             "si": si}
     if stored_before is not dataclasses.MISSING:
         meta["stored_before"] = stored_before
@@ -119,46 +119,46 @@ class ModelParams:
     """A_r = l / d, total rod length over diameter; core segment length A_r - 1 (d). > 1."""
     drive_mean: float = parameter(0.25, "m g", lo=0.0, lo_open=False, flag="--F",
                                   help="mean axial drive F (m g)", kernel="DRIVE",
-                                  calibration="F", required=True, si=("F_N", "force"))
+                                  calibrated=True, required=True, si=("drive_mean_N", "force"))
     """Mean F of the axial drive toward the light end (m g); paper, Gamma = 2: 0.25."""
     drive_variance: float = parameter(0.16, "(m g)^2", lo=0.0, lo_open=False, flag="--V",
                                       help="variance V of the drive ((m g)^2)",
-                                      kernel=("DRIVE_STD", _sqrt), calibration="V", required=True,
-                                      si=("V_N2", "force_variance"))
+                                      kernel=("DRIVE_STD", _sqrt), calibrated=True, required=True,
+                                      si=("drive_variance_N2", "force_variance"))
     """Variance V of the axial drive ((m g)^2); paper, Gamma = 2: 0.16."""
     noise_time: float = parameter(0.6, "t0", lo=0.0, flag="--noise-time",
-                                  help="noise correlation time (t0)", calibration="tau_noise",
-                                  required=True, positive=True, si=("tau_noise_s", "time"))
+                                  help="noise correlation time (t0)", calibrated=True,
+                                  required=True, positive=True, si=("noise_time_s", "time"))
     """Correlation time tau_xi (t0) of the drive noise: the noise is a fresh unit Gaussian
     every tau_xi, held constant in between, so it does not depend on the time step.
     Default about one plate cycle at 75 Hz (13.3 ms = 0.606 t0)."""
     friction: float = parameter(5.0, "m / t0", lo=0.0, lo_open=False, flag="--friction",
                                 help="substrate friction gamma (m/t0)", kernel="FRICTION_PAR",
-                                calibration="gamma_friction", required=True, positive=True,
-                                si=("gamma_friction_kg_s", "friction"))
+                                calibrated=True, required=True, positive=True,
+                                si=("friction_kg_s", "friction"))
     """Substrate friction gamma along the axis (m / t0): force -gamma v. The default makes
     the free drift F / gamma = 0.05 d/t0 (11 mm/s for the paper's rod)."""
     friction_perpendicular: float | None = parameter(
         None, "m / t0", lo=0.0, lo_open=False, default_from=lambda p: p.friction,
-        kernel="FRICTION_PERP", calibration="perpendicular_friction", positive=True,
-        si=("perpendicular_friction_kg_s", "friction"))
+        kernel="FRICTION_PERP", calibrated=True, positive=True,
+        si=("friction_perpendicular_kg_s", "friction"))
     """Substrate friction across the axis (m / t0); None: equal to ``friction``."""
     friction_rotational: float | None = parameter(
         None, "m d^2 / t0", lo=0.0, lo_open=False, default_from=lambda p: p.friction * p.inertia,
-        kernel="FRICTION_ROT", calibration="rotational_friction", positive=True,
-        si=("rotational_friction_kg_m2_s", "rotational_friction"))
+        kernel="FRICTION_ROT", calibrated=True, positive=True,
+        si=("friction_rotational_kg_m2_s", "rotational_friction"))
     """Rotational substrate friction gamma_r (m d^2 / t0): torque -gamma_r omega; None:
     ``friction`` times the moment of inertia (uniform friction along the rod)."""
     perpendicular_variance: float = parameter(
         0.0, "(m g)^2", lo=0.0, lo_open=False, kernel=("PERP_STD", _sqrt),
-        calibration="perpendicular_variance", si=("perpendicular_variance_N2", "force_variance"))
+        calibrated=True, si=("perpendicular_variance_N2", "force_variance"))
     """Variance of an optional drive across the axis ((m g)^2); 0 in the paper's model."""
     torque_variance: float = parameter(
         0.0, "(m g d)^2", lo=0.0, lo_open=False, kernel=("TORQUE_STD", _sqrt),
-        calibration="torque_variance", si=("torque_variance_N2m2", "torque_variance"))
+        calibrated=True, si=("torque_variance_N2m2", "torque_variance"))
     """Variance of an optional random torque ((m g d)^2); 0 in the paper's model."""
     heading_jump_rate: float = parameter(0.0, "1 / t0", lo=0.0, lo_open=False,
-                                         calibration="heading_jump_rate",
+                                         calibrated=True,
                                          si=("heading_jump_rate_hz", "rate"))
     """Rate (1/t0) of heading jumps, the tumbles of a bouncing rod; 0 in the paper's model.
     At each noise draw a rod jumps with probability 1 - exp(-rate tau_xi): its angular
@@ -278,11 +278,11 @@ def declared(*classes):
 
 
 def calibrated(model_class=None) -> dict:
-    """{name in a calibration row: field} of the calibrated parameters of ``model_class``
-    (default ModelParams), the required ones first (declaration order)."""
-    fields = [f for _, f in declared(model_class or ModelParams) if f.metadata["calibration"]]
+    """{name: field} of the calibrated parameters of ``model_class`` (default ModelParams),
+    the required ones first (declaration order); a calibration row names them as the model does."""
+    fields = [f for _, f in declared(model_class or ModelParams) if f.metadata["calibrated"]]
     fields.sort(key=lambda f: not f.metadata["required"])
-    return {f.metadata["calibration"]: f for f in fields}
+    return {f.name: f for f in fields}
 
 
 def kernel_sources(model_class=None, run_class=None) -> dict:

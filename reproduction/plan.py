@@ -12,10 +12,10 @@ from __future__ import annotations
 R_SMALL = 34.2            # d, the paper's R_S
 R_LARGE = 2.5 * R_SMALL   # d, the paper's R_L
 
-#: Calibration protocols: which of F, V, gamma_friction, tau_noise are fitted, the rest fixed.
+#: Calibration protocols: which of drive_mean, drive_variance, friction, noise_time are fitted, the rest fixed.
 PROTOCOLS = {
-    "free_friction": {"free": ["F", "V", "gamma_friction"], "tau_noise": 0.6},
-    "fixed_friction": {"free": ["F", "V"], "gamma_friction": 5.0, "tau_noise": 0.6},
+    "free_friction": {"free": ["drive_mean", "drive_variance", "friction"], "noise_time": 0.6},
+    "fixed_friction": {"free": ["drive_mean", "drive_variance"], "friction": 5.0, "noise_time": 0.6},
 }
 
 

@@ -158,9 +158,9 @@ def _calibration_table(data):
              "|---|---|---|---|---|---|---|---|"]
     for r in sorted(data["gammas"], key=lambda r: (r.get("aspect_ratio", 2.0), r["gamma"])):
         dr = (r.get("si") or {}).get("rotational_diffusion_rad2_s")
-        lines.append(f"| {r.get('aspect_ratio', 2.0):g} | {r['gamma']:g} | {r['F']:.3g} ± "
-                     f"{r.get('F_err') or 0:.2g} | {r['V']:.3g} ± {r.get('V_err') or 0:.2g} | "
-                     f"{r['gamma_friction']:.3g} | {r['tau_noise']:.3g} | {r['V'] / r['F'] ** 2:.3g} "
+        lines.append(f"| {r.get('aspect_ratio', 2.0):g} | {r['gamma']:g} | {r['drive_mean']:.3g} ± "
+                     f"{r.get('drive_mean_err') or 0:.2g} | {r['drive_variance']:.3g} ± {r.get('drive_variance_err') or 0:.2g} | "
+                     f"{r['friction']:.3g} | {r['noise_time']:.3g} | {r['drive_variance'] / r['drive_mean'] ** 2:.3g} "
                      f"| {'n/a' if dr is None else f'{dr:.2g}'} |")
     return lines
 

@@ -16,8 +16,8 @@ from reduced2d.experiments.single import free_rod_tracks
 from calibration import model
 from helpers import names
 
-TRUE = {2.0: {"F": 0.06, "V": 0.02, "gamma_friction": 1.0},
-        3.0: {"F": 0.09, "V": 0.05, "gamma_friction": 0.8}}
+TRUE = {2.0: {"drive_mean": 0.06, "drive_variance": 0.02, "friction": 1.0},
+        3.0: {"drive_mean": 0.09, "drive_variance": 0.05, "friction": 0.8}}
 TAUS = "0.005,0.015,0.03,0.06,0.15,0.3,0.6"      # s
 
 
@@ -34,7 +34,7 @@ def _synthetic_sweep(tmpdir):
     io.create(path, "sweep", {"kind": "sweep", "base": base.to_dict(), "gammas": list(TRUE),
                               "seeds": list(range(n_rods)), "rods_per_world": n_rods})
     for k, (g, p) in enumerate(TRUE.items()):
-        mp = model.model_params(p["F"], p["V"], p["gamma_friction"], 0.6)
+        mp = model.model_params(p["drive_mean"], p["drive_variance"], p["friction"], 0.6)
         t, pos, ang = free_rod_tracks(mp, RunParams(dt=0.01), n_rods, 0.23, 760, seed=7 + k)
         t, pos, ang = t[44:] - t[44], pos[44:], ang[44:]            # drop ~10 t0 of transient
         for i in range(n_rods):
@@ -76,9 +76,9 @@ def test_run_from_sweep_recovers_the_drive_in_reduced_and_si(calibrated, capsys)
         for k, true in TRUE[r["gamma"]].items():
             assert abs(r[k] - true) < 4 * r[k + "_err"], (r["gamma"], k, r[k], r[k + "_err"])
             assert r[k + "_err"] < 0.3 * true
-        assert r["si"]["F_N"] == pytest.approx(r["F"] * mg, rel=1e-5)
-        assert r["si"]["V_N2"] == pytest.approx(r["V"] * mg ** 2, rel=1e-5)
-        assert r["tau_noise"] == 0.6 and r["si"]["tau_noise_s"] == pytest.approx(0.6 * 0.0220277, rel=1e-5)
+        assert r["si"]["drive_mean_N"] == pytest.approx(r["drive_mean"] * mg, rel=1e-5)
+        assert r["si"]["drive_variance_N2"] == pytest.approx(r["drive_variance"] * mg ** 2, rel=1e-5)
+        assert r["noise_time"] == 0.6 and r["si"]["noise_time_s"] == pytest.approx(0.6 * 0.0220277, rel=1e-5)
         assert {"tau", "mean_3d", "mean_2d", "sd_3d", "sd_2d", "ks", "wasserstein"} <= set(r["misfit"][0])
     assert out["units"]["time_s"] == pytest.approx(0.0220277, rel=1e-5)
     assert out["aspect_ratios"] == [2.0] and {r["aspect_ratio"] for r in out["gammas"]} == {2.0}
@@ -88,7 +88,7 @@ def test_run_from_sweep_recovers_the_drive_in_reduced_and_si(calibrated, capsys)
     prov = out["provenance"]["by_aspect_ratio"]["2"]
     assert prov["command"].startswith("rods-calibrate run --from-sweep")
     assert len(prov["sweep_sha256"]) == 64
-    assert out["fixed"] == {"tau_noise": 0.6}
+    assert out["fixed"] == {"noise_time": 0.6}
 
 
 def test_existing_output_is_kept_without_overwrite(calibrated, sweep, capsys):
@@ -100,12 +100,12 @@ def test_existing_output_is_kept_without_overwrite(calibrated, sweep, capsys):
 
 
 @pytest.mark.parametrize("args,match", [
-    (["--free", "F,X"], "free must contain F and V"),
+    (["--free", "F,X"], "free must contain drive_mean and drive_variance"),
     (["--taus", "0,1"], "taus must"),
     (["--taus", "a,b"], "taus must be a comma list"),
     (["--gammas", "2.5"], "gamma=2.5 is not in the sweep"),
     (["--bootstrap", "1"], "--bootstrap must be in [2, 100000]"),
-    (["--tau-noise", "0.01"], "tau_noise must be in [0.05, 20.0]"),
+    (["--tau-noise", "0.01"], "noise_time must be in [0.05, 20.0]"),
 ])
 def test_bad_run_options_exit_2_with_one_line(sweep, tmp_path, capsys, args, match):
     out = str(tmp_path / "c.json")
@@ -136,8 +136,8 @@ def test_show_a_gamma_not_in_the_file_and_a_foreign_file(calibrated, sweep, caps
 def test_show_default_json(capsys):
     assert main(["show", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
-    for key in ("gamma", "F", "F_err", "V", "V_err", "gamma_friction", "tau_noise", "misfit",
-                "perpendicular_friction", "perpendicular_friction_err", "perpendicular_chi2"):
+    for key in ("gamma", "drive_mean", "drive_mean_err", "drive_variance", "drive_variance_err", "friction", "noise_time", "misfit",
+                "friction_perpendicular", "friction_perpendicular_err", "perpendicular_chi2"):
         assert key in out["gammas"][0]
     assert out["units"]["system"] == "reduced"
     assert all(p["sweep"]["seeds"] for p in out["provenance"]["by_aspect_ratio"].values())

@@ -99,7 +99,7 @@ def test_a_wrong_drive_fails_the_closure():
     """The same row with F doubled: the axial displacement over 5 s is far off."""
     table = drive_table.DriveTable(drive_table.read())
     row = dict(table.row(2.0, 2.0))
-    row["F"] *= 2
+    row["drive_mean"] *= 2
     res = {(round(c["tau"], 1), c["channel"]): c["relative"] for c in closure(row, n_rods=50, duration=600.0)}
     long_tau = max(t for t, _ in res)
     assert res[(long_tau, "parallel")] > 3 * MAX_RELATIVE_W1
@@ -113,8 +113,8 @@ def test_the_rolling_rod_needs_its_low_friction_across_the_axis():
     turning axis and falls short, as the 3D rod does not."""
     table = drive_table.DriveTable(drive_table.read())
     row = dict(table.row(3.0, 4.0))
-    assert row["sideways_rule"] == "rolling" and row["perpendicular_friction"] < 0.1 * row["gamma_friction"]
-    isotropic = dict(row, perpendicular_friction=row["gamma_friction"])
+    assert row["sideways_rule"] == "rolling" and row["friction_perpendicular"] < 0.1 * row["friction"]
+    isotropic = dict(row, friction_perpendicular=row["friction"])
     long_tau = max(q["tau"] for q in row["quantiles_3d"])
 
     def parallel_at_5s(r):

@@ -19,7 +19,7 @@ def _model(path):
 
 def _table(tmp_path):
     data = drive_table.read()
-    rows = [dict(r, F=0.1 * (i + 1))
+    rows = [dict(r, drive_mean=0.1 * (i + 1))
             for i, r in enumerate([r for r in data["gammas"] if r["aspect_ratio"] == 2.0][:2])]
     p = tmp_path / "other.json"
     drive_table.write(p, dict(data, gammas=rows))
@@ -56,7 +56,7 @@ def test_the_aspect_ratio_picks_its_own_calibrated_rod(tmp_path, capsys):
     t = drive_table.load()
     out = tmp_path / "run.h5"
     assert main(["run", "--gamma", "3", "--aspect", "4", "--out", str(out)] + TINY) == 0
-    assert _model(out)["model"]["drive_mean"] == pytest.approx(t.row(3.0, 4.0)["F"], rel=1e-12)
+    assert _model(out)["model"]["drive_mean"] == pytest.approx(t.row(3.0, 4.0)["drive_mean"], rel=1e-12)
     hi = t.aspect_ratios[-1]
     assert main(["run", "--gamma", "3", "--aspect", str(hi + 1), "--out", str(tmp_path / "x.h5")] + TINY) == 2
     err = capsys.readouterr().err.strip()
@@ -68,7 +68,7 @@ def test_explicit_flags_win_over_the_calibration(tmp_path):
     assert main(["run", "--gamma", "3", "--F", "0.3", "--out", str(out)] + TINY) == 0
     conf = _model(out)["model"]
     assert conf["drive_mean"] == 0.3
-    assert conf["drive_variance"] == pytest.approx(drive_table.load().row(3.0)["V"])
+    assert conf["drive_variance"] == pytest.approx(drive_table.load().row(3.0)["drive_variance"])
 
 
 def test_outside_the_range_is_refused_unless_extrapolate(tmp_path, capsys):

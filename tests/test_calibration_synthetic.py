@@ -12,7 +12,7 @@ from reduced2d.experiments.single import (free_rod_tracks, stationary_axial_mome
                               stationary_heading_variance, stationary_perpendicular_variance)
 
 SAMPLE = 0.23          # t0; 23 steps of 0.01, incommensurate with tau_xi = 0.6 (all phases)
-TRUE = {"F": 0.06, "V": 0.02, "gamma_friction": 1.0}
+TRUE = {"drive_mean": 0.06, "drive_variance": 0.02, "friction": 1.0}
 TAUS = (0.23, 0.69, 1.38, 2.76, 6.9, 13.8, 27.6)   # t0
 
 
@@ -62,7 +62,7 @@ def _per_rod(tracks, lag, which):
 
 @pytest.mark.parametrize("lag", [1, 5, 20, 100])
 def test_axial_moments_match_free_rod_simulation(lag):
-    F, V, g, tx = TRUE["F"], TRUE["V"], TRUE["gamma_friction"], 0.6
+    F, V, g, tx = TRUE["drive_mean"], TRUE["drive_variance"], TRUE["friction"], 0.6
     tr = free_tracks(F, V, g, tx)
     tau = lag * tr.dt
     mean, var = stationary_axial_moments(model.model_params(F, V, g, tx), [tau])
@@ -106,8 +106,8 @@ def test_mixture_cdf_is_a_distribution_with_the_model_moments():
 
 @functools.lru_cache(maxsize=None)
 def _round_trip():
-    tr = free_tracks(TRUE["F"], TRUE["V"], TRUE["gamma_friction"], 0.6)
-    return fit.fit_gamma(tr, fit.FitSettings(taus=TAUS, tau_noise=0.6, n_boot=30))
+    tr = free_tracks(TRUE["drive_mean"], TRUE["drive_variance"], TRUE["friction"], 0.6)
+    return fit.fit_gamma(tr, fit.FitSettings(taus=TAUS, noise_time=0.6, n_boot=30))
 
 
 def test_synthetic_round_trip_recovers_F_V_gamma_within_errors():
@@ -116,29 +116,29 @@ def test_synthetic_round_trip_recovers_F_V_gamma_within_errors():
         err = row[k + "_err"]
         assert 0 < err < 0.25 * true, (k, err)          # errors small enough to mean something
         assert abs(row[k] - true) < 3 * err, (k, row[k], true, err)
-    assert row["tau_noise"] == 0.6 and row["tau_noise_err"] is None
+    assert row["noise_time"] == 0.6 and row["noise_time_err"] is None
     assert row["chi2"] < 3 * row["dof"]
     assert max(m["ks"] for m in row["misfit"]) < 0.02
 
 
 def test_a_wrong_fixed_friction_is_seen_in_chi2():
-    tr = free_tracks(TRUE["F"], TRUE["V"], TRUE["gamma_friction"], 0.6)
+    tr = free_tracks(TRUE["drive_mean"], TRUE["drive_variance"], TRUE["friction"], 0.6)
     right = _round_trip()
-    wrong = fit.fit_gamma(tr, fit.FitSettings(taus=TAUS, free=("F", "V"), gamma_friction=8.0,
-                                              tau_noise=0.6, n_boot=5))
+    wrong = fit.fit_gamma(tr, fit.FitSettings(taus=TAUS, free=("drive_mean", "drive_variance"), friction=8.0,
+                                              noise_time=0.6, n_boot=5))
     assert wrong["chi2"] > 10 * right["chi2"]
 
 
 def test_phase_locked_seeds_exclude_the_gamma():
-    tr = free_tracks(TRUE["F"], TRUE["V"], TRUE["gamma_friction"], 0.6, n_rods=16, n_samples=400, seed=5)
+    tr = free_tracks(TRUE["drive_mean"], TRUE["drive_variance"], TRUE["friction"], 0.6, n_rods=16, n_samples=400, seed=5)
     row = fit.fit_gamma(tr, fit.FitSettings(taus=TAUS[:4], n_boot=5), plate_speed=10.0)
-    assert row["locked_seeds"] == 16 and "phase-locked" in row["excluded"] and "F" not in row
+    assert row["locked_seeds"] == 16 and "phase-locked" in row["excluded"] and "drive_mean" not in row
     kept = fit.fit_gamma(tr, fit.FitSettings(taus=TAUS[:4], n_boot=5), plate_speed=0.1)
     assert kept["locked_seeds"] == 0 and "excluded" not in kept
 
 
 def test_a_minority_of_locked_seeds_is_left_out_of_the_fit():
-    tr = free_tracks(TRUE["F"], TRUE["V"], TRUE["gamma_friction"], 0.6, n_rods=16, n_samples=400, seed=5)
+    tr = free_tracks(TRUE["drive_mean"], TRUE["drive_variance"], TRUE["friction"], 0.6, n_rods=16, n_samples=400, seed=5)
     still = np.zeros_like(tr.positions[0])
     mixed = targets.Tracks(tr.dt, tr.positions + [still, still], tr.headings + [tr.headings[0]] * 2,
                            list(range(18)))
@@ -146,7 +146,7 @@ def test_a_minority_of_locked_seeds_is_left_out_of_the_fit():
     clean = fit.fit_gamma(tr, s, plate_speed=0.2)
     row = fit.fit_gamma(mixed, s, plate_speed=0.2)
     assert row["locked_seeds"] == 2 and row["dropped_seeds"] == [16, 17]
-    assert row["F"] == clean["F"] and row["V"] == clean["V"]
+    assert row["drive_mean"] == clean["drive_mean"] and row["drive_variance"] == clean["drive_variance"]
     kept = fit.fit_gamma(mixed, s)             # no plate speed: nothing is called locked
     assert kept["drift"] < 0.95 * clean["drift"]
 
@@ -155,9 +155,9 @@ def test_bootstrap_errors_equal_the_spread_of_fits_over_independent_data():
     """Ten independent data sets of 24 rods: the spread of the fitted values over them
     equals the bootstrap error of one fit (measured 0.95-1.05); errors inflated or hidden
     twofold fall outside (0.6, 1.6)."""
-    fits = [fit.fit_gamma(free_tracks(TRUE["F"], TRUE["V"], TRUE["gamma_friction"], 0.6,
+    fits = [fit.fit_gamma(free_tracks(TRUE["drive_mean"], TRUE["drive_variance"], TRUE["friction"], 0.6,
                                       n_rods=24, seed=200 + k),
-                          fit.FitSettings(taus=TAUS, tau_noise=0.6, n_boot=30)) for k in range(10)]
+                          fit.FitSettings(taus=TAUS, noise_time=0.6, n_boot=30)) for k in range(10)]
     for key in TRUE:
         spread = np.std([r[key] for r in fits], ddof=1)
         error = np.median([r[key + "_err"] for r in fits])
@@ -169,11 +169,11 @@ def test_bootstrap_errors_cover_the_truth_with_eight_long_seeds():
     """The regime of the shipped default: 8 seeds x 60 s (2700 t0) at the Gamma = 2 values.
     Over 8 independent data sets the rms of (fit - true) / err must be near 1 (measured
     0.79-0.83): errors neither hidden nor inflated."""
-    true = {"F": 0.057, "V": 0.0063, "gamma_friction": 0.97}
+    true = {"drive_mean": 0.057, "drive_variance": 0.0063, "friction": 0.97}
     taus = tuple(np.array([0.02, 0.05, 0.1, 0.2, 0.5, 1, 2, 5]) / 0.0220277)
     z = []
     for seed in range(8):
-        tr = free_tracks(true["F"], true["V"], true["gamma_friction"], 0.6, n_rods=8,
+        tr = free_tracks(true["drive_mean"], true["drive_variance"], true["friction"], 0.6, n_rods=8,
                          n_samples=11800, seed=100 + seed, discard=11.5)
         r = fit.fit_gamma(tr, fit.FitSettings(taus=taus, n_boot=100))
         z.append([(r[k] - t) / r[k + "_err"] for k, t in true.items()])
@@ -186,7 +186,7 @@ def test_heading_jumps_match_their_variance(lag):
     """Jumps alone (rate lambda, kick gamma_r/I x u, u uniform in (-pi, pi)): the heading
     variance is lambda pi^2/3 (tau - (1 - exp(-k tau)) / k), k = gamma_r / I."""
     rate, k = 0.05, 0.5
-    p = model.model_params(0.0, 0.0, 1.0, 0.6, rotational_friction=k * model.model_params(
+    p = model.model_params(0.0, 0.0, 1.0, 0.6, friction_rotational=k * model.model_params(
         0, 0, 1, 0.6).inertia, heading_jump_rate=rate)
     t, pos, ang = free_rod_tracks(p, RunParams(dt=0.01), 256, SAMPLE, 1200, seed=6)
     k0 = int(np.ceil(20.0 / SAMPLE))
@@ -229,15 +229,15 @@ def test_sideways_path_is_the_displacement_across_a_fixed_axis_and_zero_along_a_
     assert targets.displacements(circle, phi, phi.size - 1)[1][0] == pytest.approx(10.0)
 
 
-SIDE = {"perpendicular_variance": 2e-4, "perpendicular_friction": 0.05}
+SIDE = {"perpendicular_variance": 2e-4, "friction_perpendicular": 0.05}
 
 
 @functools.lru_cache(maxsize=None)
 def _sideways_tracks(torque_variance=0.0, perpendicular_variance=SIDE["perpendicular_variance"],
                      seed=7):
-    p = model.model_params(TRUE["F"], TRUE["V"], TRUE["gamma_friction"], 0.6,
+    p = model.model_params(TRUE["drive_mean"], TRUE["drive_variance"], TRUE["friction"], 0.6,
                            perpendicular_variance=perpendicular_variance, torque_variance=torque_variance,
-                           perpendicular_friction=SIDE["perpendicular_friction"])
+                           friction_perpendicular=SIDE["friction_perpendicular"])
     t, pos, ang = free_rod_tracks(p, RunParams(dt=0.01), 128, SAMPLE, 2400, seed=seed)
     k = int(np.ceil(100.0 / SAMPLE))          # a few sideways relaxation times
     return targets.from_free_rods(t[k:] - t[k], pos[k:], ang[k:])
@@ -254,7 +254,7 @@ def test_sideways_fit_recovers_the_friction_across_the_axis():
         err = row[k + "_err"]
         assert 0 < err < 0.3 * true, (k, err)
         assert abs(row[k] - true) < 3 * err, (k, row[k], true, err)
-    assert row["perpendicular_friction"] < 0.1 * row["gamma_friction"]
+    assert row["friction_perpendicular"] < 0.1 * row["friction"]
     assert row["sideways_rule"] == "rolling"
 
 
@@ -263,9 +263,9 @@ def test_a_rod_that_turns_within_its_sideways_relaxation_keeps_the_isotropic_rul
     sideways fit does not apply; the friction across is gamma, as for the tumblers."""
     tr = _sideways_tracks(torque_variance=0.05)
     row = fit.fit_gamma(tr, fit.FitSettings(taus=TAUS, n_boot=5, perp_tau_max=TAUS[-1]))
-    assert 2 * row["rotational_diffusion"] / SIDE["perpendicular_friction"] > fit.SMALL_TURN_RAD2
+    assert 2 * row["rotational_diffusion"] / SIDE["friction_perpendicular"] > fit.SMALL_TURN_RAD2
     assert row["sideways_rule"] == "isotropic"
-    assert row["perpendicular_friction"] == row["gamma_friction"]
+    assert row["friction_perpendicular"] == row["friction"]
 
 
 @pytest.mark.parametrize("lag", [20, 150])
@@ -275,13 +275,13 @@ def test_turning_axis_feeds_the_sideways_path_as_turning_variance_says(lag):
     fit.turning_variance (small turns)."""
     vt = 2e-3
     tr = _sideways_tracks(torque_variance=vt, perpendicular_variance=0.0)
-    params = {"F": TRUE["F"], "V": TRUE["V"], "gamma_friction": TRUE["gamma_friction"],
-              "tau_noise": 0.6, "torque_variance": vt}
-    params["rotational_friction"] = model.model_params(0, 0, TRUE["gamma_friction"], 0.6).friction_rotational
+    params = {"drive_mean": TRUE["drive_mean"], "drive_variance": TRUE["drive_variance"], "friction": TRUE["friction"],
+              "noise_time": 0.6, "torque_variance": vt}
+    params["friction_rotational"] = model.model_params(0, 0, TRUE["friction"], 0.6).friction_rotational
     # small turns within the sideways relaxation time
-    assert 2 * fit.rotational_diffusion(params) / SIDE["perpendicular_friction"] < 0.3
+    assert 2 * fit.rotational_diffusion(params) / SIDE["friction_perpendicular"] < 0.3
     theory = fit.turning_variance(params) * model.unit_perpendicular_variance(
-        SIDE["perpendicular_friction"], 0.6, [lag * tr.dt])[0]
+        SIDE["friction_perpendicular"], 0.6, [lag * tr.dt])[0]
     x = np.array([np.mean((s[lag:] - s[:-lag]) ** 2) for s in
                   (targets.sideways_path(p, h) for p, h in zip(tr.positions, tr.headings))])
     sem = x.std(ddof=1) / np.sqrt(x.size)
@@ -293,8 +293,8 @@ def test_turning_axis_feeds_the_sideways_path_as_turning_variance_says(lag):
 def _heading_row(rate):
     """The fit of free rods with torque noise whose rotational friction relaxes at ``rate`` / t0."""
     inertia = model.model_params(0, 0, 1, 0.6).inertia
-    p = model.model_params(TRUE["F"], TRUE["V"], TRUE["gamma_friction"], 0.6, torque_variance=2e-3,
-                           rotational_friction=rate * inertia)
+    p = model.model_params(TRUE["drive_mean"], TRUE["drive_variance"], TRUE["friction"], 0.6, torque_variance=2e-3,
+                           friction_rotational=rate * inertia)
     t, pos, ang = free_rod_tracks(p, RunParams(dt=0.01), 128, SAMPLE, 800, seed=11)
     k = int(np.ceil(10.0 / SAMPLE))
     tr = targets.from_free_rods(t[k:] - t[k], pos[k:], ang[k:])
@@ -304,27 +304,27 @@ def _heading_row(rate):
 def test_a_rotational_friction_inside_its_bounds_is_recovered_with_an_honest_error():
     row, inertia = _heading_row(0.3)
     assert row["at_bound"] == []
-    err = row["rotational_friction_err"]
-    assert 0 < err < 0.5 * row["rotational_friction"]
-    assert abs(row["rotational_friction"] - 0.3 * inertia) < 3 * err
+    err = row["friction_rotational_err"]
+    assert 0 < err < 0.5 * row["friction_rotational"]
+    assert abs(row["friction_rotational"] - 0.3 * inertia) < 3 * err
     assert abs(row["torque_variance"] - 2e-3) < 3 * row["torque_variance_err"]
 
 
 def test_a_rotational_friction_beyond_its_bound_is_flagged_without_an_error():
     row, inertia = _heading_row(6.0)
-    assert row["at_bound"] == ["rotational_friction"]
-    assert row["rotational_friction"] == pytest.approx(fit.HEADING_RATE_BOUNDS[1] * inertia, rel=1e-3)
-    assert row["rotational_friction_err"] is None
+    assert row["at_bound"] == ["friction_rotational"]
+    assert row["friction_rotational"] == pytest.approx(fit.HEADING_RATE_BOUNDS[1] * inertia, rel=1e-3)
+    assert row["friction_rotational_err"] is None
 
 
 def test_a_free_noise_time_is_recovered_within_errors():
     """tau_noise fitted (started at 1 t0) from rods whose noise is redrawn every 2 t0."""
-    tr = free_tracks(TRUE["F"], TRUE["V"], TRUE["gamma_friction"], 2.0)
-    row = fit.fit_gamma(tr, fit.FitSettings(taus=TAUS, n_boot=30, tau_noise=1.0,
-                                            free=("F", "V", "gamma_friction", "tau_noise")))
-    err = row["tau_noise_err"]
+    tr = free_tracks(TRUE["drive_mean"], TRUE["drive_variance"], TRUE["friction"], 2.0)
+    row = fit.fit_gamma(tr, fit.FitSettings(taus=TAUS, n_boot=30, noise_time=1.0,
+                                            free=("drive_mean", "drive_variance", "friction", "noise_time")))
+    err = row["noise_time_err"]
     assert 0 < err < 0.2 * 2.0
-    assert abs(row["tau_noise"] - 2.0) < 3 * err, (row["tau_noise"], err)
+    assert abs(row["noise_time"] - 2.0) < 3 * err, (row["noise_time"], err)
     for k, true in TRUE.items():
         assert abs(row[k] - true) < 3 * row[k + "_err"], (k, row[k], true)
 
@@ -337,19 +337,19 @@ def _jumping_row():
     """The fit (jumps counted over 4.5 t0, as the shipped calibration's 0.1 s) of free rods
     with torque noise and heading jumps (JUMPING), and their true D_r [rad^2/t0]."""
     inertia = model.model_params(0, 0, 1, 0.6).inertia
-    true = {"torque_variance": JUMPING["torque_variance"], "tau_noise": 0.6,
-            "rotational_friction": JUMPING["relaxation"] * inertia,
+    true = {"torque_variance": JUMPING["torque_variance"], "noise_time": 0.6,
+            "friction_rotational": JUMPING["relaxation"] * inertia,
             "heading_jump_rate": JUMPING["heading_jump_rate"]}
-    p = model.model_params(TRUE["F"], TRUE["V"], TRUE["gamma_friction"], 0.6,
+    p = model.model_params(TRUE["drive_mean"], TRUE["drive_variance"], TRUE["friction"], 0.6,
                            torque_variance=true["torque_variance"],
-                           rotational_friction=true["rotational_friction"],
+                           friction_rotational=true["friction_rotational"],
                            heading_jump_rate=true["heading_jump_rate"])
     t, pos, ang = free_rod_tracks(p, RunParams(dt=0.01), 128, SAMPLE, 800, seed=11)
     k = int(np.ceil(10.0 / SAMPLE))
     tr = targets.from_free_rods(t[k:] - t[k], pos[k:], ang[k:])
     row = fit.fit_gamma(tr, fit.FitSettings(taus=TAUS, n_boot=30, jump_tau=4.5))
     # D_r = V_t tau_xi / (2 gamma_r^2) + rate <u^2> / 2, <u^2> = pi^2 / 3 (u uniform in (-pi, pi))
-    d_r = (true["torque_variance"] * 0.6 / (2 * true["rotational_friction"] ** 2)
+    d_r = (true["torque_variance"] * 0.6 / (2 * true["friction_rotational"] ** 2)
            + true["heading_jump_rate"] * np.pi ** 2 / 6)
     return row, d_r, true
 
@@ -359,13 +359,13 @@ def test_a_jumping_rod_s_rotational_diffusion_is_recovered_within_errors():
     err = row["rotational_diffusion_err"]
     assert 0 < err < 0.2 * d_r
     assert abs(row["rotational_diffusion"] - d_r) < 3 * err, (row["rotational_diffusion"], d_r, err)
-    assert row["rotational_friction"] > 0 and row["heading_jump_rate"] > 0
+    assert row["friction_rotational"] > 0 and row["heading_jump_rate"] > 0
 
 
 def test_a_jumping_rod_s_rotational_friction_is_recovered_within_errors():
     row, _, true = _jumping_row()
-    err = row["rotational_friction_err"]
-    assert abs(row["rotational_friction"] - true["rotational_friction"]) < 3 * err
+    err = row["friction_rotational_err"]
+    assert abs(row["friction_rotational"] - true["friction_rotational"]) < 3 * err
 
 
 @pytest.mark.xfail(strict=True, reason="known bias (docs/calibration.md, 'Heading jumps'): the "

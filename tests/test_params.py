@@ -111,7 +111,7 @@ def test_a_parameter_declared_once_is_checked_packed_offered_and_calibrated():
     @dataclasses.dataclass(frozen=True)
     class WithDrag(ModelParams):
         air_drag: float = parameter(0.25, "m / t0", lo=0.0, lo_open=False, flag="--air-drag",
-                                    help="air drag (m/t0)", kernel="AIR_DRAG", calibration="air_drag",
+                                    help="air drag (m/t0)", kernel="AIR_DRAG", calibrated=True,
                                     positive=True, si=("air_drag_kg_s", "friction"))
 
     with pytest.raises(ParameterError, match=r"air_drag must be in \[0.0, inf\] \(got -1"):
@@ -123,24 +123,26 @@ def test_a_parameter_declared_once_is_checked_packed_offered_and_calibrated():
     with pytest.raises(ValueError, match="AIR_DRAG"):          # declared for the kernel, not in its layout
         coefficients(p, RunParams())
     assert cli.overrides(WithDrag)[("--air-drag",)] == ("model", "air_drag", float, "air drag (m/t0)")
-    required, optional, frictions, to_model = drive_table.vocabulary(WithDrag)
-    assert "air_drag" in optional and "air_drag" in frictions and "air_drag" not in to_model
+    required, optional, frictions = drive_table.vocabulary(WithDrag)
+    assert "air_drag" in optional and "air_drag" in frictions and "air_drag" not in required
     assert calibrated(WithDrag)["air_drag"].metadata["si"] == ("air_drag_kg_s", "friction")
     assert "air_drag" not in drive_table.OPTIONAL           # the shipped vocabulary is the model's
 
 
-def test_the_declarations_fill_the_kernel_layout_and_the_old_vocabulary_exactly():
+def test_the_declarations_fill_the_kernel_layout_and_the_calibration_vocabulary_exactly():
     """Every coefficient of the kernels' layout is filled by one declaration, and the
     calibration vocabulary made from the declarations is the one calibration files use."""
+    import dataclasses
+
     from reduced2d import drive_table
     from reduced2d.kernels import layout
     from reduced2d.params import kernel_sources
     assert set(kernel_sources()) == set(layout.COEFFICIENTS)
     assert len(layout.COEFFICIENTS) == layout.N_COEF == len(set(layout.COEFFICIENTS))
-    assert drive_table.REQUIRED == {"F": 0.0, "V": 0.0, "gamma_friction": None, "tau_noise": None}
-    assert set(drive_table.OPTIONAL) == {"perpendicular_variance", "perpendicular_friction",
-                                         "torque_variance", "rotational_friction", "heading_jump_rate"}
-    assert set(drive_table.FRICTIONS) == {"perpendicular_friction", "rotational_friction"}
-    assert drive_table.TO_MODEL == {"F": "drive_mean", "V": "drive_variance", "gamma_friction": "friction",
-                                    "tau_noise": "noise_time", "rotational_friction": "friction_rotational",
-                                    "perpendicular_friction": "friction_perpendicular"}
+    assert drive_table.REQUIRED == {"drive_mean": 0.0, "drive_variance": 0.0, "friction": None, "noise_time": None}
+    assert set(drive_table.OPTIONAL) == {"perpendicular_variance", "friction_perpendicular",
+                                         "torque_variance", "friction_rotational", "heading_jump_rate"}
+    assert set(drive_table.FRICTIONS) == {"friction_perpendicular", "friction_rotational"}
+    fields = {f.name for f in dataclasses.fields(ModelParams)}
+    assert set(drive_table.REQUIRED) | set(drive_table.OPTIONAL) <= fields   # one vocabulary
+    assert set(drive_table.V2_NAMES.values()) <= fields

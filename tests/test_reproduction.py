@@ -66,8 +66,8 @@ def test_tiny_plan_runs_every_step_and_writes_report_and_claims(tiny):
         assert [x["configuration"]["run"]["seed"] for x in seeds] == own
     main_cal = json.loads((out / "calibration.json").read_text())
     fixed = json.loads((out / "calibration_fixed_friction.json").read_text())
-    assert fixed["fitted"] == ["F", "V"] and fixed["fixed"]["gamma_friction"] == 5.0
-    assert main_cal["fitted"] == ["F", "V", "gamma_friction"]
+    assert fixed["fitted"] == ["drive_mean", "drive_variance"] and fixed["fixed"]["friction"] == 5.0
+    assert main_cal["fitted"] == ["drive_mean", "drive_variance", "friction"]
     assert [r["gamma"] for r in main_cal["gammas"]] == [2.0, 4.0]
     assert "rods-reproduce" in main_cal["provenance"]["command"]
 
