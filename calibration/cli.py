@@ -297,12 +297,18 @@ def cmd_closure(a):
                   f"{c['relative']:9.3f}{'' if c['holds'] else '  > ' + str(MAX_RELATIVE_W1)}")
 
 
+def _check_inputs(paths, seed=None) -> None:
+    """The 3D files a comparison reads exist, and its 2D seed is >= 0."""
+    for path in paths:
+        if not os.path.exists(path):
+            raise FileNotFoundError(f"no such file: {path}")
+    if seed is not None and seed < 0:
+        raise ValueError(f"--seed must be >= 0 (got {seed})")
+
+
 def cmd_wall_compare(a):
     from .contacts import compare
-    if not os.path.exists(a.file):
-        raise FileNotFoundError(f"no such file: {a.file}")
-    if a.seed < 0:
-        raise ValueError(f"--seed must be >= 0 (got {a.seed})")
+    _check_inputs([a.file], a.seed)
     rows = compare(a.file, a.calibration, a.noise, a.seed, a.wall_friction)
     if a.json:
         print(json_text(rows))
@@ -317,10 +323,7 @@ def cmd_wall_compare(a):
 
 def cmd_collide_compare(a):
     from .contacts import compare_collisions
-    if not os.path.exists(a.file):
-        raise FileNotFoundError(f"no such file: {a.file}")
-    if a.seed < 0:
-        raise ValueError(f"--seed must be >= 0 (got {a.seed})")
+    _check_inputs([a.file], a.seed)
     contact = {k: getattr(a, k) for k in ("restitution", "friction_coefficient") if getattr(a, k) is not None}
     out = compare_collisions(a.file, a.calibration, a.noise, a.seed, contact)
     if a.json:
@@ -335,9 +338,7 @@ def cmd_collide_compare(a):
 
 def cmd_collective_compare(a):
     from .crowd import COMPARED, compare
-    for path in a.files:
-        if not os.path.exists(path):
-            raise FileNotFoundError(f"no such file: {path}")
+    _check_inputs(a.files)
     overrides = {k: v for k, v in (("wall_friction_coefficient", a.wall_friction),
                                    ("restitution", a.restitution)) if v is not None}
     if a.keep is not None:

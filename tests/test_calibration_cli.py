@@ -190,3 +190,18 @@ def test_closure_command_reports_every_channel_and_refuses_bad_input(capsys):
     assert "no calibrated row matches" in capsys.readouterr().err
     assert main(["closure", "--aspect-ratio", "4", "--gamma", "2", "--duration", "2.2"]) == 2
     assert "duration must be at least twice the longest tau" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("args,match", [
+    (["wall-compare", "missing.h5"], "no such file: missing.h5"),
+    (["collide-compare", "missing.h5"], "no such file: missing.h5"),
+    (["collective-compare", "a.h5", "missing.h5"], "no such file: missing.h5"),
+    (["wall-compare", "a.h5", "--seed", "-1"], "--seed must be >= 0 (got -1)"),
+    (["collide-compare", "a.h5", "--seed", "-1"], "--seed must be >= 0 (got -1)"),
+])
+def test_the_comparisons_check_their_inputs_in_one_line(tmp_path, monkeypatch, capsys, args, match):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "a.h5").write_bytes(b"")
+    assert main(args) == 2
+    err = capsys.readouterr().err.strip()
+    assert match in err and "\n" not in err
