@@ -155,7 +155,7 @@ def profile_system(n, area_fraction, steps, repeats=5):
     coef = coefficients(model, run)
     numba.set_num_threads(1)
     h = coef[ref.C_HALF_CORE]
-    cutoff, half_width = 2 * h + 1 + coef[ref.C_SKIN], coef[ref.C_RADIUS] + h + 1
+    cutoff = 2 * h + 1 + coef[ref.C_SKIN]
 
     def cpu(fn, reps=repeats, k=steps):
         fn()
@@ -170,7 +170,7 @@ def profile_system(n, area_fraction, steps, repeats=5):
     body, noise = np.empty((n, engine.BODY_WIDTH)), np.empty((n, 3))
     engine._load(s.pos, s.vel, s.theta, s.omega, s.noise, np.arange(n), body, noise)
     slot_of = np.arange(n)
-    perm, src, inc_start, first, second, to_a, to_b = engine._rebuild(body, slot_of, half_width, cutoff)
+    perm, src, inc_start, first, second, to_a, to_b = engine._rebuild(body, slot_of, cutoff)
     noise = noise[src].copy()
     refs = np.empty((n, 3))
     engine._reference(body, refs)
@@ -182,9 +182,9 @@ def profile_system(n, area_fraction, steps, repeats=5):
            "engine_rod_pass_ns": cpu(lambda: engine.rod_pass(body, noise, refs, coef, inc_start,
                                                              inc, True, rod_b, moved)),
            "engine_build_ns_per_rod": cpu(lambda: engine._rebuild(body.copy(), slot_of.copy(),
-                                                                  half_width, cutoff), k=1)}
+                                                                  cutoff), k=1)}
     pos, vel, theta, omega = s.pos.copy(), s.vel.copy(), s.theta.copy(), s.omega.copy()
-    nlist = neighbour_list(pos, cutoff, half_width)
+    nlist = neighbour_list(pos, cutoff)
     ux, uy = np.empty(n), np.empty(n)
     pair = np.empty((nlist[1].shape[0], 4))
     acc, alpha = np.empty((n, 2)), np.empty(n)
@@ -198,7 +198,7 @@ def profile_system(n, area_fraction, steps, repeats=5):
     out["reference_kick_drift_ns"] = cpu(lambda: ref._kick_drift(pos, vel, theta, omega, acc, alpha,
                                                                  coef[ref.C_DT], ref_pos, ref_theta,
                                                                  h, moved_all))
-    out["reference_build_ns_per_rod"] = cpu(lambda: neighbour_list(pos, cutoff, half_width), k=1)
+    out["reference_build_ns_per_rod"] = cpu(lambda: neighbour_list(pos, cutoff), k=1)
     _log(f"profile N={n}: " + ", ".join(f"{k} {v:.3g}" for k, v in out.items() if k != "n"))
     return out
 

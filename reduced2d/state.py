@@ -122,11 +122,11 @@ def random_placement(model: ModelParams, rng: np.random.Generator, max_iteration
     coef[layout.C_INERTIA] = 1.0
     zeros2, zeros1, noise = np.zeros((n, 2)), np.zeros(n), np.zeros((n, 3))
     acc, alpha = np.empty((n, 2)), np.empty(n)
-    cutoff, half_width = 2.0 * h + 1.0, radius + h + 1.0
+    cutoff = 2.0 * h + 1.0
     step_cap = 0.05
     worst = np.inf
     for it in range(max_iterations):
-        nlist = neighbour_list(pos, cutoff, half_width)
+        nlist = neighbour_list(pos, cutoff)
         if it % 10 == 0:
             worst = max_overlap(pos, theta, h, radius, nlist[0], nlist[1])
             if worst < PLACEMENT_TOLERANCE:

@@ -19,7 +19,7 @@ def _run(n, radius, t_end):
 
     def watch(s):
         nonlocal worst
-        rs, nb, _, _ = neighbour_list(s.state.pos, 2 * h + 1, radius + h + 1)
+        rs, nb, _, _ = neighbour_list(s.state.pos, 2 * h + 1)
         worst = max(worst, max_overlap(s.state.pos, s.state.theta, h, radius, rs, nb))
 
     sim.attach(250, watch)

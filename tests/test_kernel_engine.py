@@ -91,13 +91,14 @@ def test_sorted_list_equals_brute_force():
     slot_perm = rng.permutation(n)
     body = body[np.argsort(slot_perm)].copy()      # rod i sits at slot slot_perm[i]
     slot_of = slot_perm.astype(np.int64).copy()
-    perm, src, row_start, first, second, rev_start, rev = engine.build_list(body, slot_of, half, cutoff)
+    perm, src, row_start, first, second, rev_start, rev = engine.build_list(body, slot_of, cutoff)
     assert sorted(perm) == list(range(n))
     assert np.array_equal(slot_of[perm], np.arange(n))
     assert np.array_equal(body[:, :2], pos[perm])
     # slots in cell order, rods of one cell by index
-    n_cells, size = neighbours.grid(half, cutoff)
-    cell = (np.floor((pos[perm, 1] + half) / size) * n_cells + np.floor((pos[perm, 0] + half) / size))
+    x0, y0, cx, cy, nx, ny = neighbours.grid(pos, cutoff)
+    cell = (np.minimum(np.floor((pos[perm, 1] - y0) / cy), ny - 1) * nx
+            + np.minimum(np.floor((pos[perm, 0] - x0) / cx), nx - 1))
     assert np.all(np.diff(cell) >= 0)
     same = np.diff(cell) == 0
     assert np.all(np.diff(perm)[same] > 0)
@@ -267,7 +268,7 @@ def _sorted_list(model, run, state):
     body = np.empty((n, engine.BODY_WIDTH))
     noise = np.empty((n, 3))
     engine._load(state.pos, state.vel, state.theta, state.omega, state.noise, np.arange(n), body, noise)
-    built = engine._rebuild(body, np.arange(n), coef[kern.C_RADIUS] + h + 1.0, 2 * h + 1 + coef[kern.C_SKIN])
+    built = engine._rebuild(body, np.arange(n), 2 * h + 1 + coef[kern.C_SKIN])
     return coef, body, built
 
 

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from reduced2d.kernels import integrate as kern
-from reduced2d.kernels.neighbours import neighbour_list, spatial_order
+from reduced2d.kernels.neighbours import MAX_CELLS_PER_ROD, grid, neighbour_list, spatial_order
 from reduced2d.params import ModelParams, RunParams
 from reduced2d.simulation import SERIAL_BELOW, Simulation, coefficients
 from reduced2d.state import initial_state
@@ -13,7 +13,7 @@ from reduced2d.state import initial_state
 def test_neighbour_list_equals_brute_force():
     rng = np.random.default_rng(0)
     pos = rng.uniform(-20, 20, (700, 2))
-    row_start, nbrs, rev_start, rev = neighbour_list(pos, 2.6, 21.0)
+    row_start, nbrs, rev_start, rev = neighbour_list(pos, 2.6)
     d = np.linalg.norm(pos[:, None] - pos[None], axis=-1)
     first = np.repeat(np.arange(len(pos)), np.diff(row_start))
     for i in range(len(pos)):
@@ -26,7 +26,10 @@ def test_neighbour_list_equals_brute_force():
 def test_spatial_order_is_a_partition_by_cell_in_index_order():
     rng = np.random.default_rng(1)
     pos = rng.uniform(-5, 5, (300, 2))
-    perm, src, start, cell = spatial_order(pos, np.arange(300), 5.0, 1.0)
+    pos[:2] = [[-5.0, -5.0], [5.0, 5.0]]                 # the bounding box is [-5, 5]^2
+    g = grid(pos, 1.0)
+    assert g == (-5.0, -5.0, 1.0, 1.0, 10, 10)
+    perm, src, start, cell = spatial_order(pos, np.arange(300), g)
     assert sorted(perm) == list(range(300)) and np.array_equal(perm, src)
     ix = np.clip(np.floor(pos[:, 0] + 5.0), 0, 9).astype(int)
     iy = np.clip(np.floor(pos[:, 1] + 5.0), 0, 9).astype(int)
@@ -34,6 +37,27 @@ def test_spatial_order_is_a_partition_by_cell_in_index_order():
         rods = perm[start[k]:start[k + 1]]
         assert np.all(iy[rods] * 10 + ix[rods] == k) and np.all(cell[start[k]:start[k + 1]] == k)
         assert list(rods) == sorted(rods)
+
+
+@pytest.mark.parametrize("spread", [1.0, 40.0, 1000.0])
+def test_the_grid_covers_the_rods_bounding_box_with_cells_wider_than_the_cutoff(spread):
+    """Wherever the rods are (here 31 rods in a thin ring of radius ``spread``, off the
+    origin, as the wall runs place them), the grid starts at their lower corner, its cells
+    are at least the cutoff wide, there are at most MAX_CELLS_PER_ROD per rod, and the list is
+    every pair within the cutoff."""
+    rng = np.random.default_rng(2)
+    phi = 2 * np.pi * np.arange(31) / 31
+    pos = np.column_stack([spread * np.cos(phi), spread * np.sin(phi)]) + [500.0, -300.0]
+    pos[1::2] = pos[::2][:15] + rng.uniform(-1.5, 1.5, (15, 2))     # near pairs
+    x0, y0, cx, cy, nx, ny = grid(pos, 2.6)
+    assert (x0, y0) == (pos[:, 0].min(), pos[:, 1].min())
+    assert min(cx, cy) >= 2.6 and nx * ny <= MAX_CELLS_PER_ROD * 31
+    assert x0 + nx * cx == pytest.approx(max(pos[:, 0].max(), x0 + 2.6))
+    row_start, nbrs, _, _ = neighbour_list(pos, 2.6)
+    d = np.linalg.norm(pos[:, None] - pos[None], axis=-1)
+    pairs = {(i, int(j)) for i in range(31) for j in nbrs[row_start[i]:row_start[i + 1]]}
+    assert pairs == {(i, j) for i in range(31) for j in range(i + 1, 31) if d[i, j] < 2.6}
+    assert len(pairs) > 0
 
 
 @pytest.fixture(scope="module")
@@ -59,7 +83,7 @@ def test_verlet_forces_equal_all_pairs(dense):
     model, run, state = dense
     n = state.n
     h = model.half_core
-    verlet = neighbour_list(state.pos, 2 * h + 1 + run.skin, model.radius + h + 1)
+    verlet = neighbour_list(state.pos, 2 * h + 1 + run.skin)
     # every pair i < j, listed without any cell or distance test
     counts = np.arange(n - 1, -1, -1)
     all_start = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)

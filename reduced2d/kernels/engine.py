@@ -1,6 +1,7 @@
 """The production time step of the 2D model: rods held in spatially sorted slots.
 
-At every Verlet-list build the rods are put in the order of the cells of a square grid
+At every Verlet-list build the rods are put in the order of the cells of a grid over their
+bounding box
 (row-major, the rods of one cell by increasing index) and every per-rod array is copied into
 that order, so the partners of a rod sit close to it in memory. Callers never see the order:
 :func:`advance` reads the state from, and writes it back to, arrays in the caller's order.
@@ -221,7 +222,7 @@ def incident_slots(row_start, first, rev_start, rev):
 
 
 @jit_serial
-def build_list(body, slot_of, half_width, cutoff):
+def build_list(body, slot_of, cutoff):
     """Re-sort the slots (``body`` and ``slot_of`` are permuted in place) and build the half
     Verlet list in the new slots. Returns ``(perm, src, row_start, first, second, rev_start,
     rev)``: the pairs of slot a with rods of larger original index are entries
@@ -229,21 +230,21 @@ def build_list(body, slot_of, half_width, cutoff):
     original index); the entries m whose partner is a are ``rev[rev_start[a]:rev_start[a+1]]``
     by increasing original index of ``first[m]``."""
     n = body.shape[0]
-    perm, src, cell_start, cell = spatial_order(body, slot_of, half_width, cutoff)
+    g = grid(body, cutoff)
+    perm, src, cell_start, cell = spatial_order(body, slot_of, g)
     old = body.copy()
     for s in range(n):
         for q in range(BODY_WIDTH):
             body[s, q] = old[src[s], q]
         slot_of[perm[s]] = s
-    n_cells, _ = grid(half_width, cutoff)
     row_start = np.zeros(n + 1, np.int64)
     second = np.empty(0, np.int32)
     cut2 = cutoff * cutoff
-    scan_cells(body, perm, cell, cell_start, n_cells, cut2, False, row_start, second)
+    scan_cells(body, perm, cell, cell_start, g[4], g[5], cut2, False, row_start, second)
     row_start = np.cumsum(row_start)
     m_total = row_start[n]
     second = np.empty(m_total, np.int32)
-    scan_cells(body, perm, cell, cell_start, n_cells, cut2, True, row_start, second)
+    scan_cells(body, perm, cell, cell_start, g[4], g[5], cut2, True, row_start, second)
     first = np.empty(m_total, np.int32)
     counts = np.zeros(n + 1, np.int64)
     for a in range(n):
@@ -323,9 +324,8 @@ def _reference(body, ref):
 
 
 @jit_serial
-def _rebuild(body, slot_of, half_width, cutoff):
-    perm, src, row_start, first, second, rev_start, rev = build_list(body, slot_of, half_width,
-                                                                     cutoff)
+def _rebuild(body, slot_of, cutoff):
+    perm, src, row_start, first, second, rev_start, rev = build_list(body, slot_of, cutoff)
     inc_start, to_a, to_b = incident_slots(row_start, first, rev_start, rev)
     return perm, src, inc_start, first, second, to_a, to_b
 
@@ -345,7 +345,6 @@ def advance(pos, vel, theta, omega, noise, coef, n_steps, contacts, nlist, n_chu
     h = coef[C_HALF_CORE]
     skin = coef[C_SKIN]
     cutoff = 2.0 * h + 1.0 + skin
-    half_width = coef[C_RADIUS] + h + 1.0
     perm, slot_of, inc_start, first, second, to_a, to_b, ref = nlist
     body = np.empty((n, BODY_WIDTH))
     noise_s = np.empty((n, 3))
@@ -355,7 +354,7 @@ def advance(pos, vel, theta, omega, noise, coef, n_steps, contacts, nlist, n_chu
         slot_of = np.arange(n)
     _load(pos, vel, theta, omega, noise, perm, body, noise_s)
     if contacts and fresh:
-        perm, src, inc_start, first, second, to_a, to_b = _rebuild(body, slot_of, half_width, cutoff)
+        perm, src, inc_start, first, second, to_a, to_b = _rebuild(body, slot_of, cutoff)
         noise_s = noise_s[src].copy()
         ref = np.empty((n, 3))
         _reference(body, ref)
@@ -372,8 +371,7 @@ def advance(pos, vel, theta, omega, noise, coef, n_steps, contacts, nlist, n_chu
             pair_forces(body, first, second, to_a, to_b, pair_bounds, coef, inc)
         rod_pass(body, noise_s, ref, coef, inc_start, inc, contacts, rod_bounds, moved)
         if contacts and moved.max() > 0.5 * skin:
-            perm, src, inc_start, first, second, to_a, to_b = _rebuild(body, slot_of, half_width,
-                                                                       cutoff)
+            perm, src, inc_start, first, second, to_a, to_b = _rebuild(body, slot_of, cutoff)
             noise_s = noise_s[src].copy()
             _reference(body, ref)
             pair_bounds, rod_bounds = work_split(inc_start, n_chunks)

@@ -130,19 +130,18 @@ def advance(pos, vel, theta, omega, noise, coef, n_steps, contacts, nlist, ref_p
     h = coef[C_HALF_CORE]
     skin = coef[C_SKIN]
     cutoff = 2.0 * h + 1.0 + skin
-    half_width = coef[C_RADIUS] + h + 1.0
     acc = np.empty((n, 2))
     alpha = np.empty(n)
     moved = np.zeros(n)
     if contacts and nlist[0].shape[0] != n + 1:
-        nlist = neighbour_list(pos, cutoff, half_width)
+        nlist = neighbour_list(pos, cutoff)
         ref_pos = pos.copy()
         ref_theta = theta.copy()
     for _ in range(n_steps):
         accelerations(pos, vel, theta, omega, noise, coef, nlist, contacts, acc, alpha)
         _kick_drift(pos, vel, theta, omega, acc, alpha, coef[C_DT], ref_pos, ref_theta, h, moved)
         if contacts and moved.max() > 0.5 * skin:
-            nlist = neighbour_list(pos, cutoff, half_width)
+            nlist = neighbour_list(pos, cutoff)
             ref_pos = pos.copy()
             ref_theta = theta.copy()
     return nlist, ref_pos, ref_theta
