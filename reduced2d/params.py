@@ -191,6 +191,11 @@ class ModelParams:
     by ``tangential_damping`` like the rod-rod law): nylon on the container's anodized
     aluminium, the 3D model's value (docs/bouncing3d.md, "Materials"); 0: the frictionless
     wall of the first model (docs/contacts.md); runs stored before it existed had 0."""
+    boundary: int = parameter(0, "1", lo=0, hi=2, lo_open=False, integer=True, kernel="BOUNDARY",
+                              stored_before=0)
+    """The wall (:mod:`.kernels.forces`: CIRCLE, LINE, NO_WALL): 0 the circle of radius R about
+    the origin (the container of every collective run), 1 the straight wall x = R (outward
+    normal +x: the flat wall of the wall experiment), 2 none."""
 
     def __post_init__(self):
         _validate(self)

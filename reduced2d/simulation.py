@@ -14,6 +14,7 @@ import numpy as np
 from . import checkpoint
 from .config import from_config
 from .kernels import engine
+from .kernels.forces import CIRCLE, NO_WALL
 from .kernels import layout
 from .params import ModelParams, ParameterError, RunParams, check_time_step, kernel_sources
 from .state import State
@@ -129,12 +130,12 @@ class Simulation:
         if not (np.isfinite(s.pos).all() and np.isfinite(s.vel).all()
                 and np.isfinite(s.theta).all() and np.isfinite(s.omega).all()):
             raise SimulationError(f"non-finite state at step {s.step}: lower dt or stiffness")
-        if self.contacts:
-            r = np.hypot(s.pos[:, 0], s.pos[:, 1])
+        if self.contacts and self.model.boundary != NO_WALL:
+            r = np.hypot(s.pos[:, 0], s.pos[:, 1]) if self.model.boundary == CIRCLE else s.pos[:, 0]
             if r.max() > self.model.radius:
                 i = int(r.argmax())
                 raise SimulationError(
-                    f"rod {i} left the container at step {s.step} (|r| = {r[i]:.3f} > R = "
+                    f"rod {i} left the container at step {s.step} (r = {r[i]:.3f} > R = "
                     f"{self.model.radius}): lower dt or raise wall_stiffness")
 
     def advance(self, n_steps):

@@ -147,6 +147,9 @@ def initial_state(model: ModelParams, seed: int, placement=None) -> State:
     and angles (N,), e.g. the start of a 3D crowd); noise drawn for step 0."""
     rng = np.random.default_rng(seed)
     if placement is None:
+        if model.boundary != 0:
+            raise ParameterError(f"boundary must be 0 (the circular container) for a random placement, "
+                                 f"got {model.boundary}: pass a placement")
         pos, theta = random_placement(model, rng)
     else:
         pos, theta = (np.array(a, float) for a in placement)

@@ -96,6 +96,20 @@ def test_wall_force_is_radial_hertz():
     assert wall_contact(3.0, 4.0, 5.6, K) == (0.0, 0.0)
 
 
+def test_the_straight_wall_pushes_along_minus_x_and_no_wall_never_pushes():
+    """The line x = R (boundary LINE): overlap x + 1/2 - R whatever y is, the force along -x;
+    NO_WALL: nothing, even far outside; CIRCLE stays the default."""
+    from reduced2d.kernels.forces import CIRCLE, LINE, NO_WALL
+    for y in (0.0, 40.0, -300.0):
+        fx, fy = wall_contact(4.8, y, 5.1, K, LINE)            # overlap 0.2
+        assert fx == pytest.approx(-K * 0.2 ** 1.5) and fy == 0.0
+        assert wall_contact(4.5, y, 5.1, K, LINE) == (0.0, 0.0)
+        assert wall_contact(400.0, y, 5.1, K, NO_WALL) == (0.0, 0.0)
+    assert wall_contact(3.0, 4.0, 5.3, K, CIRCLE) == wall_contact(3.0, 4.0, 5.3, K)
+    # at y = 40 the circle of R = 5.1 would push hard toward the centre; the line does not
+    assert wall_contact(4.8, 40.0, 5.1, K, CIRCLE)[1] < 0
+
+
 def _end_at_wall(spin=0.0, vx=0.0, vy=0.0, mu=0.3):
     """A rod of A_r = 2 lying along x with its +x end 0.01 d into the wall of R = 50 at
     (50, 0); returns add_wall's (fx, fy, tq) and the end's normal force."""

@@ -66,16 +66,20 @@ def test_start_state_is_at_the_distance_and_angle_asked():
     assert np.allclose(g["heading_deg"], 30.0)
 
 
-def _slide_into_wall(**wall):
-    """A free rod (no drive, no substrate friction) sent at 60 degrees into the wall with
+def _slide_into_wall(boundary=1, **wall):
+    """A free rod (no drive, no substrate friction) sent at 60 degrees into the wall (the
+    straight wall x = 1000 of the wall runs, or the circle of R = 1000 about the origin) with
     velocity 0.1 toward it and 0.2 along it, run for 20 t0: (model, velocity (2,), spin,
     wall normal (2,), direction along the wall (2,))."""
     from reduced2d.params import RunParams
     from reduced2d.simulation import Simulation
-    model = ModelParams(n_rods=1, radius=1000.0, aspect_ratio=2.0, drive_mean=0.0,
+    model = ModelParams(n_rods=1, radius=1000.0, aspect_ratio=2.0, drive_mean=0.0, boundary=boundary,
                         drive_variance=0.0, friction=0.0, perpendicular_variance=0.0, **wall)
     s = wall2d.start_state(1, 1000.0, 2.0, 60.0, 0.76, seed=0)
-    normal = s.pos[0] / np.linalg.norm(s.pos[0])
+    s.pos[0, 1] += 100.0 * boundary          # off the axis: the circle's normal is not +x there
+    normal = np.array([1.0, 0.0]) if boundary == 1 else s.pos[0] / np.linalg.norm(s.pos[0])
+    if boundary == 0:                        # the start turned with the circle's normal
+        s.theta[0] = np.arctan2(normal[1], normal[0]) + np.radians(60.0)
     along = np.array([-normal[1], normal[0]])
     s.vel[0] = 0.1 * normal + 0.2 * along
     sim = Simulation(model, RunParams(t_end=20.0), s)
@@ -83,11 +87,12 @@ def _slide_into_wall(**wall):
     return model, sim.state.vel[0], sim.state.omega[0], normal, along
 
 
-def test_the_frictionless_2d_wall_is_elastic():
+@pytest.mark.parametrize("boundary", [0, 1])
+def test_the_frictionless_2d_wall_is_elastic(boundary):
     """A rod pushed against the frictionless wall (wall_friction_coefficient 0, the first
-    rule) keeps its speed along the wall and its kinetic energy (translation and rotation)
-    through the contact. A frictional or inelastic wall would fail it."""
-    model, v, omega, normal, along = _slide_into_wall(wall_friction_coefficient=0.0)
+    rule), straight or circular, keeps its speed along the wall and its kinetic energy
+    (translation and rotation) through the contact. A frictional or inelastic wall would fail it."""
+    model, v, omega, normal, along = _slide_into_wall(boundary, wall_friction_coefficient=0.0)
     assert v @ normal < -0.01, "it bounced off the wall"
     assert v @ along == pytest.approx(0.2, rel=2e-3)
     energy = v @ v + model.inertia * omega ** 2

@@ -30,7 +30,7 @@ from numba import prange
 from ._jit import jit_parallel, jit_serial
 from .forces import add_drive_and_substrate, add_wall, kick_drift, pair_entry
 from .neighbours import grid, scan_cells, spatial_order
-from .layout import (C_DAMPING, C_DRIVE, C_DRIVE_STD, C_DT, C_FRICTION_PAR, C_FRICTION_PERP,
+from .layout import (C_BOUNDARY, C_DAMPING, C_DRIVE, C_DRIVE_STD, C_DT, C_FRICTION_PAR, C_FRICTION_PERP,
                      C_FRICTION_ROT, C_HALF_CORE, C_INERTIA, C_MU, C_PERP_STD, C_RADIUS, C_SKIN,
                      C_STIFFNESS, C_TANGENTIAL, C_TORQUE_STD, C_WALL_MU, C_WALL_STIFFNESS)
 
@@ -109,6 +109,7 @@ def _rod_chunk(body, noise, ref, coef, inc_start, inc, contacts, lo, hi):
     radius = coef[C_RADIUS]
     wall_k = coef[C_WALL_STIFFNESS]
     wall_mu = coef[C_WALL_MU]
+    boundary = coef[C_BOUNDARY]
     g_t = coef[C_TANGENTIAL]
     drive = coef[C_DRIVE]
     drive_std = coef[C_DRIVE_STD]
@@ -138,7 +139,7 @@ def _rod_chunk(body, noise, ref, coef, inc_start, inc, contacts, lo, hi):
                 fy += inc[p, 1]
                 tq += inc[p, 2]
             fx, fy, tq = add_wall(fx, fy, tq, x, y, ux, uy, vx, vy, w, h, radius, wall_k, wall_mu,
-                                  g_t)
+                                  g_t, boundary)
         fx, fy, tq = add_drive_and_substrate(fx, fy, tq, ux, uy, vx, vy, w, noise[a, 0], noise[a, 1],
                                              noise[a, 2], drive, drive_std, perp_std, torque_std,
                                              g_par_c, g_perp_c, g_rot)

@@ -108,13 +108,26 @@ def pair_entry(xa, ya, ua_x, ua_y, vxa, vya, wa, xb, yb, ub_x, ub_y, vxb, vyb, w
             (tq_a if near else 0.0), (tq_b if near else 0.0))
 
 
-@jit_inline
-def wall_contact(px, py, radius, stiffness):
-    """Elastic Hertz force (m g) on a rod end at (px, py) from a circular wall of radius R.
+#: boundary codes of the kernels (coefficient BOUNDARY): the circle of radius R about the
+#: origin (the container), the straight wall x = R (outward normal +x), no wall
+CIRCLE, LINE, NO_WALL = 0.0, 1.0, 2.0
 
-    The end is a half-sphere of diameter 1; overlap ``|p| + 1/2 - R``. The force is radial,
-    so it exerts no torque about the centre of the container.
+
+@jit_inline
+def wall_contact(px, py, radius, stiffness, boundary=CIRCLE):
+    """Elastic Hertz force (m g) on a rod end at (px, py) from the wall: with ``boundary``
+    CIRCLE the circular wall of radius R (overlap ``|p| + 1/2 - R``, the force radial, so no
+    torque about the container's centre), with LINE the straight wall x = R (overlap
+    ``px + 1/2 - R``, the force along -x), with NO_WALL none. The end is a half-sphere of
+    diameter 1.
     """
+    if boundary == NO_WALL:
+        return 0.0, 0.0
+    if boundary == LINE:
+        overlap = px + 0.5 - radius
+        if overlap <= 0.0:
+            return 0.0, 0.0
+        return -stiffness * overlap * math.sqrt(overlap), 0.0
     rho = math.sqrt(px * px + py * py)
     overlap = rho + 0.5 - radius
     if overlap <= 0.0:
@@ -124,17 +137,18 @@ def wall_contact(px, py, radius, stiffness):
 
 
 @jit_inline
-def add_wall(fx, fy, tq, x, y, ux, uy, vx, vy, w, half_core, radius, stiffness, mu, tangential_damping):
+def add_wall(fx, fy, tq, x, y, ux, uy, vx, vy, w, half_core, radius, stiffness, mu, tangential_damping,
+             boundary=CIRCLE):
     """``(fx, fy, tq)`` plus the wall's force on both end caps of the rod at (x, y) with axis
     (ux, uy), velocity (vx, vy) and spin w, and its torque about the rod's centre (each end
-    added in turn): the elastic normal force of ``wall_contact`` and, with ``mu`` > 0,
+    added in turn): the elastic normal force of ``wall_contact`` (the wall ``boundary``) and, with ``mu`` > 0,
     dynamic Coulomb friction against the slip of the end along the wall,
     ``coulomb_friction_magnitude`` with ``tangential_damping`` (nothing is computed at mu = 0,
     the frictionless wall)."""
     for end in (-1.0, 1.0):
         px = x + end * half_core * ux
         py = y + end * half_core * uy
-        wfx, wfy = wall_contact(px, py, radius, stiffness)
+        wfx, wfy = wall_contact(px, py, radius, stiffness, boundary)
         if mu > 0.0 and (wfx != 0.0 or wfy != 0.0):
             fn = math.sqrt(wfx * wfx + wfy * wfy)
             nx = wfx / fn

@@ -20,7 +20,7 @@ from numba import prange
 
 from ._jit import jit_parallel, jit_serial
 from .forces import add_drive_and_substrate, add_wall, kick_drift, pair_entry
-from .layout import (C_DAMPING, C_DRIVE, C_DRIVE_STD, C_DT, C_FRICTION_PAR, C_FRICTION_PERP,
+from .layout import (C_BOUNDARY, C_DAMPING, C_DRIVE, C_DRIVE_STD, C_DT, C_FRICTION_PAR, C_FRICTION_PERP,
                      C_FRICTION_ROT, C_HALF_CORE, C_INERTIA, C_MU, C_PERP_STD, C_RADIUS, C_SKIN,
                      C_STIFFNESS, C_TANGENTIAL, C_TORQUE_STD, C_WALL_MU, C_WALL_STIFFNESS)
 from .neighbours import neighbour_list
@@ -76,7 +76,7 @@ def _gather(pos, vel, omega, noise, ux, uy, coef, row_start, rev_start, rev, pai
                 tq += pair[m, 2]
             fx, fy, tq = add_wall(fx, fy, tq, pos[i, 0], pos[i, 1], ux[i], uy[i], vel[i, 0], vel[i, 1],
                                   omega[i], h, coef[C_RADIUS], coef[C_WALL_STIFFNESS], coef[C_WALL_MU],
-                                  coef[C_TANGENTIAL])
+                                  coef[C_TANGENTIAL], coef[C_BOUNDARY])
         fx, fy, tq = add_drive_and_substrate(
             fx, fy, tq, ux[i], uy[i], vel[i, 0], vel[i, 1], omega[i], noise[i, 0], noise[i, 1], noise[i, 2],
             coef[C_DRIVE], coef[C_DRIVE_STD], coef[C_PERP_STD], coef[C_TORQUE_STD], coef[C_FRICTION_PAR],

@@ -27,6 +27,7 @@ COEFFICIENTS = (
     "DT",               # time step, t0
     "SKIN",             # Verlet skin, d
     "WALL_MU",          # wall Coulomb coefficient
+    "BOUNDARY",         # the wall: 0 circle of radius R, 1 straight wall x = R, 2 none (forces.CIRCLE, ...)
 )
 globals().update({f"C_{name}": index for index, name in enumerate(COEFFICIENTS)})
 N_COEF = len(COEFFICIENTS)
