@@ -16,7 +16,7 @@ def _model(n, phi, aspect=2.0):
 
 def _worst(model, pos, theta):
     h = model.half_core
-    rs, nb, _, _ = neighbour_list(pos, 2 * h + 1, model.radius + h + 1)
+    rs, nb, _, _ = neighbour_list(pos, 2 * h + 1)
     return max_overlap(pos, theta, h, model.radius, rs, nb)
 
 
