@@ -73,8 +73,9 @@ def _number(v):
     return not isinstance(v, bool) and isinstance(v, (int, float)) and math.isfinite(v)
 
 
-def validate(data, source: str = "calibration") -> None:
-    """Raise CalibrationError (one line naming the problem) unless ``data`` is a usable table."""
+def validate(data, source: str = "calibration") -> dict:
+    """``data`` as a table of the current version (:func:`migrate`); raises CalibrationError
+    (one line naming the problem) unless it is a usable table."""
     if not isinstance(data, dict) or data.get("schema") != SCHEMA:
         got = data.get("schema") if isinstance(data, dict) else type(data).__name__
         raise CalibrationError(f"{source} is not a calibration file (schema {got!r}, expected {SCHEMA!r})")
@@ -113,6 +114,7 @@ def validate(data, source: str = "calibration") -> None:
         seen.append((r["aspect_ratio"], r["gamma"]))
     if len(set(seen)) != len(seen):
         raise CalibrationError(f"{source}: an (aspect ratio, Gamma) appears twice ({sorted(seen)})")
+    return data
 
 
 def migrate(data: dict) -> dict:
@@ -188,8 +190,7 @@ def read(path=None) -> dict:
         raise CalibrationError(f"calibration file {path} does not exist") from None
     except (UnicodeDecodeError, json.JSONDecodeError) as e:
         raise CalibrationError(f"{path} is not a calibration file (not JSON: {e.__class__.__name__})") from None
-    validate(data, str(path))
-    return migrate(data)
+    return validate(data, str(path))
 
 
 def write(path, data: dict, overwrite: bool = False) -> None:
@@ -204,8 +205,7 @@ class DriveTable:
     """The calibrated rows of one file, by aspect ratio, each sorted by Gamma."""
 
     def __init__(self, data: dict, source: str = "calibration"):
-        validate(data, source)
-        data = migrate(data)
+        data = validate(data, source)
         self.data, self.source = data, source
         self.rows = sorted(data["gammas"], key=lambda r: (r["aspect_ratio"], r["gamma"]))
         self.aspect_ratios = np.array(sorted({r["aspect_ratio"] for r in self.rows}), float)

@@ -8,6 +8,7 @@ import numpy as np
 
 from .kernels import integrate as kern
 from .kernels import layout
+from .kernels.forces import CIRCLE
 from .kernels import placement
 from .kernels.neighbours import neighbour_list
 from .kernels.overlap import max_overlap
@@ -147,7 +148,7 @@ def initial_state(model: ModelParams, seed: int, placement=None) -> State:
     and angles (N,), e.g. the start of a 3D crowd); noise drawn for step 0."""
     rng = np.random.default_rng(seed)
     if placement is None:
-        if model.boundary != 0:
+        if model.boundary != CIRCLE:
             raise ParameterError(f"boundary must be 0 (the circular container) for a random placement, "
                                  f"got {model.boundary}: pass a placement")
         pos, theta = random_placement(model, rng)

@@ -47,9 +47,8 @@ def geometry(pos, theta, wall_x, aspect_ratio) -> dict:
     wall's outward normal +x (deg)."""
     half = 0.5 * (aspect_ratio - 1.0)
     ends = pos[..., 0] + half * np.abs(np.cos(theta))
-    cos = np.clip(np.cos(theta), -1.0, 1.0)
     return {"gap_d": wall_x - ends - 0.5, "centre_distance_d": wall_x - pos[..., 0],
-            "heading_deg": np.degrees(np.arccos(cos))}
+            "heading_deg": np.degrees(np.arccos(np.cos(theta)))}
 
 
 def wall_run(model: ModelParams, angle_deg: float, n_rods: int, t_end: float, t0_s: float,
