@@ -48,7 +48,13 @@ def test_killed_3d_sweep_keeps_its_runs_and_resumes_to_the_same_runs(tmp_path):
     for attempt in range(3):
         args = [*SWEEP, "--out", "cut.h5"] + (["--resume"] if cut.exists() else [])
         proc = _start(args, tmp_path)
-        time.sleep(rng.uniform(2.5, 5.0))
+        if attempt == 0:                           # the first kill falls inside the work, however
+            deadline = time.time() + 300           # slow the machine is at starting up
+            while time.time() < deadline and _completed(cut) == 0 and proc.poll() is None:
+                time.sleep(0.05)
+            time.sleep(rng.uniform(0.0, 0.5))
+        else:
+            time.sleep(rng.uniform(2.5, 5.0))
         _kill(proc)
         kept.append(len(io.completed(str(cut))))
         _, runs = io.read(str(cut))               # reads, whatever the moment
