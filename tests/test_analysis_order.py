@@ -66,3 +66,40 @@ def test_inputs_are_checked():
         NearestNeighbourOrder().compute(np.zeros((3, 4)), np.zeros((3, 4)))
     with pytest.raises(RuntimeError, match="compute"):
         NearestNeighbourOrder().Q
+
+
+def test_inside_averages_only_the_rods_within_the_distance_but_pairs_them_with_any_rod():
+    rng = np.random.default_rng(4)
+    pos, theta = random_positions(rng, 4, 80, half_side=10.0), rng.uniform(-np.pi, np.pi, (4, 80))
+    pos[:, 0] = [3.0, 4.0]                       # exactly at |r| = 5: not inside (strict)
+    order = NearestNeighbourOrder().compute(pos, theta, inside=5.0)
+    for p, t, q in zip(pos, theta, order.per_frame):
+        nn = nearest_neighbours(p)
+        keep = np.hypot(p[:, 0], p[:, 1]) < 5.0
+        assert not keep[0]
+        assert q == pytest.approx(np.cos(2 * (t - t[nn]))[keep].mean(), abs=1e-12)
+    assert order.Q == pytest.approx(order.per_frame.mean(), abs=1e-12)
+    assert order.Q != pytest.approx(NearestNeighbourOrder().compute(pos, theta).Q, abs=1e-3)
+
+
+def test_a_frame_without_rods_inside_is_nan_and_left_out_of_q():
+    pos = np.array([[[0.0, 0.0], [1.0, 0.0], [9.0, 0.0]],      # two rods inside 2 d
+                    [[8.0, 0.0], [9.0, 0.0], [0.0, 9.0]]])     # none inside
+    theta = np.array([[0.0, 0.0, 1.0], [0.0, 0.5, 1.0]])
+    order = NearestNeighbourOrder().compute(pos, theta, inside=2.0)
+    assert order.per_frame[0] == pytest.approx(1.0) and np.isnan(order.per_frame[1])
+    assert order.Q == pytest.approx(1.0)
+    none_inside = NearestNeighbourOrder().compute(pos[1:], theta[1:], inside=2.0)
+    assert np.isnan(none_inside.Q) and np.isnan(none_inside.per_frame).all()
+
+
+def test_two_rods_are_enough_and_the_refusals_name_their_parameter():
+    q = NearestNeighbourOrder().compute(np.array([[0.0, 0.0], [2.0, 0.0]]), np.array([0.0, np.pi / 2])).Q
+    assert q == pytest.approx(-1.0)
+    with pytest.raises(ValueError, match="got 1$"):
+        NearestNeighbourOrder().compute(np.zeros((3, 1, 2)), np.zeros((3, 1)))
+    with pytest.raises(ValueError, match=r"\bpositions\b"):
+        NearestNeighbourOrder().compute(np.zeros((3, 4)), np.zeros((3, 4)))
+    for bad in (0.0, -1.0):
+        with pytest.raises(ValueError, match=r"^inside\b"):
+            NearestNeighbourOrder().compute(np.zeros((4, 2)), np.zeros(4), inside=bad)
