@@ -100,3 +100,38 @@ def test_circle_with_spread_in_one_block_only_is_left_out_without_warnings():
         nf = NumberFluctuations(min_mean=0.001).compute(frames, RADIUS)
     assert not nf.fitted[0] and nf.std[0] > 0
     assert np.isfinite(nf.slope) and np.isfinite(nf.slope_error)
+
+
+def test_an_off_centre_container_gives_the_brute_force_counts_spread_and_jackknife():
+    rng = np.random.default_rng(8)
+    center, radius, blocks = np.array([5.0, -2.0]), 20.0, 4
+    pos = center + rng.uniform(-20, 20, (12, 300, 2))
+    pos[:, 0] = center + [0.0, 0.3 * radius]      # exactly on the circle of radius 0.3 R: outside
+    radii = np.array([0.1, 0.2, 0.3, 0.5])
+    fluct = NumberFluctuations(radii=radii, n_blocks=blocks).compute(pos, radius, center)
+    counts = np.array([[np.sum(np.hypot(*(f - center).T) < r * radius) for r in radii] for f in pos])
+    np.testing.assert_array_equal(fluct.mean, counts.mean(axis=0))
+    np.testing.assert_allclose(fluct.std, counts.std(axis=0, ddof=1), rtol=1e-12)
+
+    def slope(c):
+        return np.polyfit(np.log(c.mean(axis=0)), np.log(c.std(axis=0, ddof=1)), 1)[0]
+    parts = [slope(np.delete(counts, b, axis=0)) for b in np.array_split(np.arange(12), blocks)]
+    jackknife = np.sqrt((blocks - 1) / blocks * np.sum((np.array(parts) - np.mean(parts)) ** 2))
+    assert fluct.fitted.all()
+    assert fluct.slope == pytest.approx(slope(counts), rel=1e-12)
+    assert fluct.slope_error == pytest.approx(jackknife, rel=1e-12)
+
+
+def test_the_smallest_allowed_blocks_and_frames_and_refusals_naming_their_parameter():
+    pos = np.random.default_rng(9).uniform(-20, 20, (4, 400, 2))
+    assert np.isfinite(NumberFluctuations(n_blocks=2).compute(pos, 20.0).slope)
+    for kwargs, name in (({"n_blocks": 1}, "n_blocks"), ({"min_mean": 0.0}, "min_mean"),
+                         ({"radii": [0.5, 1.5]}, "radii")):
+        with pytest.raises(ValueError, match=rf"^{name}\b"):
+            NumberFluctuations(**kwargs)
+    with pytest.raises(ValueError, match=r"at least 2 \* n_blocks = 6 frames, got 4$"):
+        NumberFluctuations(n_blocks=3).compute(pos, 20.0)
+    for args, name in (((pos, 0.0), "radius"), ((pos, 20.0, (0.0,)), "center"),
+                       ((pos[..., 0], 20.0), "positions")):
+        with pytest.raises(ValueError, match=rf"^{name}\b"):
+            NumberFluctuations(n_blocks=2).compute(*args)
