@@ -3,7 +3,9 @@
 #   tools/mutation.sh                 every module below
 #   tools/mutation.sh reproduction/claims.py   one module (its tests from the table)
 # Each module is mutated in a fresh copy of the tree (mutmut, the dev extra), so the work tree is
-# never touched; prints one line per module: killed / (mutants with tests) and the score.  With
+# never touched (a test list may carry pytest options: calibration/fit.py deselects the 40 s
+# bootstrap test, which checks targets.py's resampling; the fit's round trips stay); prints one
+# line per module: killed / (mutants with tests) and the score.  With
 # MUTATION_OUT=DIR the surviving mutants of each module (their diffs) are kept in DIR/<module>.txt.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -20,7 +22,7 @@ declare -A TESTS=(
   [reduced2d/analysis/alignment.py]="tests/test_analysis_alignment.py"
   [reduced2d/analysis/measure.py]="tests/test_analysis_measure.py"
   [reduced2d/analysis/_validation.py]="tests/test_analysis_gathering.py tests/test_analysis_density.py tests/test_analysis_fluctuations.py tests/test_analysis_order.py tests/test_analysis_velocity.py tests/test_analysis_correlation.py tests/test_analysis_alignment.py"
-  [calibration/fit.py]="tests/test_calibration_synthetic.py"
+  [calibration/fit.py]="tests/test_calibration_synthetic.py --deselect=tests/test_calibration_synthetic.py::test_bootstrap_errors_equal_the_spread_of_fits_over_independent_data"
   [calibration/targets.py]="tests/test_calibration_synthetic.py"
   [bouncing3d/stats.py]="tests/test_bouncing3d_stats.py"
   [bouncing3d/observers.py]="tests/test_bouncing3d_engine.py tests/test_bouncing3d_impacts.py"
