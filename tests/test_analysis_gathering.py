@@ -126,3 +126,41 @@ def test_a_3d_run_split_in_halves_keeps_its_frames_and_impacts():
     assert a["t_s"].size + b["t_s"].size == 1001 and a["t_s"][-1] < b["t_s"][0]
     assert a["impact_t_s"].tolist() == [1.0, 4.9] and b["impact_phase_rad"].tolist() == [2.0, 3.0]
     assert a["liftoff_t_s"].tolist() == [0.5] and b["gamma"] == 2.0
+
+
+def test_the_gather_time_error_is_half_the_spread_of_the_times_at_the_plateau_moved_by_one_error():
+    t = np.arange(0.0, 2000.0, 2.0)
+    f = 0.4 - 0.34 * np.exp(-t / 300.0)
+    low, high = (gathering.gather_time(t + 7.0, f, p) for p in (0.38, 0.42))
+    result = gathering.gather_time_and_error(t + 7.0, f, 0.40, 0.02)   # times from the first frame
+    assert result["value"] == gathering.gather_time(t, f, 0.40)
+    assert result["error"] == pytest.approx(0.5 * (high - low)) and high - low > 20.0
+    for missing in (None, float("nan")):
+        assert math.isnan(gathering.gather_time_and_error(t, f, 0.4, missing)["error"])
+    assert math.isnan(gathering.gather_time(t, f, float("nan")))
+    assert math.isnan(gathering.gather_time(t, f, f[0]))                     # no rise to a plateau
+    assert math.isnan(gathering.gather_time(t, np.minimum(f, 0.2), 0.4))     # the level never reached
+
+
+def test_the_gather_level_is_one_minus_one_over_e_of_the_rise_from_the_first_frame():
+    t = np.arange(10.0)
+    step = np.where(t >= 4, 1.0, 0.0) * (1 - np.exp(-1.0)) + 0.1   # reaches the level at frame 4
+    assert gathering.gather_time(t, step, 1.1, smoothing=1) == 4.0
+    assert math.isnan(gathering.gather_time(t, step - 1e-9, 1.1, smoothing=1))
+    # a running mean of 3 frames: the level is reached one frame later
+    assert gathering.gather_time(t, step, 1.1, smoothing=3) == 5.0
+
+
+def test_the_centre_is_strictly_inside_and_a_single_frame_has_no_rate():
+    pos = np.array([[[0.0, 14.999], [15.0, 0.0], [9.0, 12.0]]])
+    assert gathering.in_centre(pos, 30.0).tolist() == [[True, False, False]]
+    assert gathering.in_centre(pos, 30.0, inner=0.51).tolist() == [[True, True, True]]
+    rate, blocks = gathering.escape_rate(np.ones((1, 3), bool), np.ones((1, 3), bool), 1.0, [np.arange(1)])
+    assert math.isnan(rate) and math.isnan(blocks[0])
+
+
+def test_the_bulk_needs_a_radius_longer_than_a_rod_and_an_empty_bulk_has_no_flatness():
+    with pytest.raises(ValueError, match="radius 2.0 d leaves no bulk for rods of length 2.0 d"):
+        gathering.flatness_edges(2.0, 2.0)
+    assert gathering.flatness_edges(3.0, 2.0)[-1] == pytest.approx(1 / 3)
+    assert math.isnan(gathering.flatness_of([0.0, 0.0, 0.0]))
