@@ -164,3 +164,30 @@ def test_the_bulk_needs_a_radius_longer_than_a_rod_and_an_empty_bulk_has_no_flat
         gathering.flatness_edges(2.0, 2.0)
     assert gathering.flatness_edges(3.0, 2.0)[-1] == pytest.approx(1 / 3)
     assert math.isnan(gathering.flatness_of([0.0, 0.0, 0.0]))
+
+
+def test_masks_given_as_integers_count_as_booleans_and_no_frames_give_no_escapes():
+    rng = np.random.default_rng(11)
+    at_wall, centre = rng.random((40, 6)) < 0.3, rng.random((40, 6)) < 0.3
+    expected = gathering.escape_frames(at_wall, centre)
+    assert expected.size > 3
+    np.testing.assert_array_equal(gathering.escape_frames(at_wall.astype(int), centre.astype(int)), expected)
+    rate = gathering.escape_rate(at_wall.astype(int), centre.astype(int), 2.0)[0]
+    assert rate == pytest.approx(expected.size / (6 * 39 * 2.0))
+    none = gathering.escape_frames(np.zeros((0, 3), bool), np.zeros((0, 3), bool))
+    assert none.size == 0 and none.dtype.kind == "i"
+
+
+def test_flatness_of_small_areas_and_of_one_frame_as_of_a_stack_of_one():
+    assert gathering.flatness_of([0.5, 0.5, 1.0]) == pytest.approx(0.5)
+    rng = np.random.default_rng(12)
+    pos, theta = rng.uniform(-12, 12, (300, 2)), rng.uniform(-np.pi, np.pi, 300)
+    one = gathering.bulk_areas(pos, theta, 15.0, 3.0, annuli=4)
+    np.testing.assert_array_equal(one, gathering.bulk_areas(pos[None], theta[None], 15.0, 3.0, annuli=4))
+    assert one.shape == (4,)
+    assert gathering.flatness(pos, theta, 15.0, 3.0, annuli=4) == gathering.flatness_of(one)
+    from reduced2d.analysis.density import annulus_areas
+    edges = gathering.flatness_edges(15.0, 3.0, 4) * 15.0
+    np.testing.assert_array_equal(one, annulus_areas(pos[None], theta[None], edges, 3.0,
+                                                     resolution=gathering.BULK_RESOLUTION))
+    assert not np.allclose(one, annulus_areas(pos[None], theta[None], edges, 3.0))   # the finer grid
