@@ -25,7 +25,7 @@ declare -A TESTS=(
   [calibration/fit.py]="tests/test_calibration_synthetic.py --deselect=tests/test_calibration_synthetic.py::test_bootstrap_errors_equal_the_spread_of_fits_over_independent_data"
   [calibration/targets.py]="tests/test_calibration_synthetic.py"
   [bouncing3d/stats.py]="tests/test_bouncing3d_stats.py"
-  [bouncing3d/observers.py]="tests/test_bouncing3d_engine.py tests/test_bouncing3d_impacts.py"
+  [bouncing3d/observers.py]="tests/test_bouncing3d_observers.py tests/test_bouncing3d_engine.py tests/test_bouncing3d_impacts.py"
   [bouncing3d/actuators.py]="tests/test_bouncing3d_engine.py tests/test_bouncing3d_roughness.py tests/test_bouncing3d_isotropy.py"
   [rods_common/wall.py]="tests/test_wall.py"
   [rods_common/collision.py]="tests/test_collide.py"
