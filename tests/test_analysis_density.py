@@ -137,3 +137,46 @@ def test_inputs_are_checked():
         WallAggregation(wall_width=8.0).compute(pos, theta, 10.0, 2.0)
     with pytest.raises(RuntimeError, match="compute"):
         RadialDensity().rho
+
+
+def test_an_off_centre_container_reads_as_the_same_rods_about_the_origin():
+    from reduced2d.analysis import WallFraction
+    rng = np.random.default_rng(21)
+    radius, aspect_ratio, shift = 15.0, 3.0, np.array([40.0, -7.0])
+    pos, theta = uniform_rods(rng, 300, 4, radius + aspect_ratio)
+    for make in (lambda: RadialDensity(), lambda: RadialDensity(method="centre")):
+        np.testing.assert_allclose(make().compute(pos + shift, theta, radius, aspect_ratio, center=shift).rho,
+                                   make().compute(pos, theta, radius, aspect_ratio).rho, atol=1e-12)
+    agg = WallAggregation(wall_width=2.0, inner=0.4).compute(pos + shift, theta, radius, aspect_ratio,
+                                                             center=shift)
+    ref = WallAggregation(wall_width=2.0, inner=0.4).compute(pos, theta, radius, aspect_ratio)
+    assert (agg.rho_wall, agg.rho_centre) == pytest.approx((ref.rho_wall, ref.rho_centre), abs=1e-12)
+    wf = WallFraction(band=1.5).compute(pos + shift, theta, radius, aspect_ratio, center=shift)
+    np.testing.assert_array_equal(wf.at_wall, WallFraction(band=1.5).compute(pos, theta, radius, aspect_ratio).at_wall)
+    assert 0.05 < wf.fraction < 0.95
+
+
+def test_block_ratios_are_the_ratios_of_each_block_alone():
+    rng = np.random.default_rng(22)
+    pos, theta = uniform_rods(rng, 400, 6, 22.0)
+    pos[:3] *= 0.7                                           # the first block gathers in the middle
+    blocks = [np.arange(0, 3), np.arange(3, 6)]
+    agg = WallAggregation(wall_width=3.0).compute(pos, theta, 20.0, 2.0, blocks=blocks)
+    alone = [WallAggregation(wall_width=3.0).compute(pos[b], theta[b], 20.0, 2.0).ratio for b in blocks]
+    np.testing.assert_allclose(agg.block_ratios, alone, rtol=1e-12)
+    assert alone[0] < 0.8 * alone[1]
+    assert agg.ratio == pytest.approx(WallAggregation(wall_width=3.0).compute(pos, theta, 20.0, 2.0).ratio)
+    assert WallAggregation().compute(pos, theta, 20.0, 2.0).block_ratios is None
+
+
+def test_a_wall_band_meeting_the_inner_disk_leaves_no_middle_annulus():
+    rng = np.random.default_rng(23)
+    pos, theta = uniform_rods(rng, 200, 2, 12.0)
+    agg = WallAggregation(wall_width=5.0, inner=0.5).compute(pos, theta, 10.0, 2.0)   # r_in = r_wall = 5
+    disk = annulus_areas(pos, theta, np.array([0.0, 5.0, 10.0]), 2.0)
+    assert agg.rho_centre == pytest.approx(disk[0] / (2 * np.pi * 25.0))
+    assert agg.rho_wall == pytest.approx(disk[1] / (2 * np.pi * 75.0))
+    for name, kwargs in (("inner", {"inner": 0.0}), ("resolution", {"resolution": -1.0}),
+                         ("wall_width", {"wall_width": 0.0}), ("method", {"method": "middle"})):
+        with pytest.raises(ValueError, match=rf"^{name}\b"):
+            WallAggregation(**kwargs)
