@@ -1,0 +1,126 @@
+"""The parts of calibration.fit on exact inputs: the settings' checks, the fit's
+parametrisation, the error floor, the search bounds, the linear-given-rate fit, the
+long-tau rotational diffusion, the distance to a CDF and the phase-locking rule."""
+import numpy as np
+import pytest
+
+from calibration import fit, model, targets
+
+
+def settings(**kw):
+    return fit.FitSettings(taus=(0.5, 1.0, 2.0), **kw)
+
+
+def test_settings_refuse_each_bad_value_by_name_and_accept_their_limits():
+    for kw, name in (({"free": ("drive_mean",)}, "free"), ({"free": ("drive_mean", "drive_variance", "F")}, "free"),
+                     ({"friction": 9e-4}, "friction"), ({"friction": 1.1e3}, "friction"),
+                     ({"noise_time": 0.049}, "noise_time"), ({"noise_time": 20.5}, "noise_time"),
+                     ({"n_boot": 1}, "n_boot"), ({"locked_speed": 1.0}, "locked_speed"),
+                     ({"locked_speed": -0.1}, "locked_speed")):
+        with pytest.raises(ValueError, match=rf"^{name} must"):
+            settings(**kw)
+    for taus in ((0.5, 1.0), (0.5, 1.0, 0.0)):
+        with pytest.raises(ValueError, match=r"^taus must be at least 3 values > 0"):
+            fit.FitSettings(taus=taus)
+    for kw in ({"friction": 1e-3}, {"friction": 1e3}, {"noise_time": 0.05}, {"noise_time": 20.0},
+               {"n_boot": 2}, {"locked_speed": 0.0}):
+        settings(**kw)
+    d = settings(free=("drive_mean", "drive_variance", "noise_time"), jump_tau=2.0).to_dict()
+    assert d["taus"] == [0.5, 1.0, 2.0] and d["free"] == ["drive_mean", "drive_variance", "noise_time"]
+    assert d["jump_tau"] == 2.0 and d["friction"] == 5.0 and d["noise_time"] == 0.6 and d["n_boot"] == 100
+
+
+def test_the_fit_s_parameters_are_the_drift_and_logs_of_the_free_ones():
+    both = settings(free=("drive_mean", "drive_variance", "friction", "noise_time"))
+    assert fit._unpack(np.array([0.3, np.log(2.0), np.log(4.0), np.log(1.5)]), both) == pytest.approx((1.2, 2.0, 4.0, 1.5))
+    only_noise = settings(free=("drive_mean", "drive_variance", "noise_time"), friction=7.0)
+    assert fit._unpack(np.array([0.5, 0.0, np.log(3.0)]), only_noise) == pytest.approx((3.5, 1.0, 7.0, 3.0))
+    fixed = settings(free=("drive_mean", "drive_variance"), friction=2.0, noise_time=0.9)
+    assert fit._unpack(np.array([0.25, np.log(5.0)]), fixed) == pytest.approx((0.5, 5.0, 2.0, 0.9))
+
+
+def test_errors_keep_a_relative_floor_and_a_missing_error_takes_it():
+    se = fit._floor(np.array([0.5, np.nan, 0.0, 1e-9]), np.array([1.0, 2.0, -3.0, 0.0]))
+    np.testing.assert_allclose(se, [0.5, 2e-3, 3e-3, 1e-9])
+    assert fit._floor(np.array([0.0]), np.array([0.0]))[0] == pytest.approx(1e-12)
+
+
+def test_a_rate_at_its_search_bound_is_named_and_one_inside_is_not():
+    inertia = model.model_params(0, 0, 1, 1, aspect_ratio=3.0).inertia
+    lo, hi = fit.HEADING_RATE_BOUNDS
+    assert fit.at_bound({"aspect_ratio": 3.0, "friction_rotational": hi * inertia}) == ["friction_rotational"]
+    assert fit.at_bound({"aspect_ratio": 3.0, "friction_rotational": lo * inertia * (1 + 5e-4)}) == ["friction_rotational"]
+    assert fit.at_bound({"aspect_ratio": 3.0, "friction_rotational": lo * inertia * (1 + 2e-3)}) == []
+    assert fit.at_bound({"aspect_ratio": 2.0, "friction_rotational": hi * inertia}) == []     # another inertia
+    slo, shi = fit.SIDEWAYS_RATE_BOUNDS
+    row = {"friction_rotational": 0.3, "friction_perpendicular": shi, "sideways_rule": "rolling"}
+    assert fit.at_bound(row) == ["friction_perpendicular"]
+    assert fit.at_bound({**row, "friction_perpendicular": slo}) == ["friction_perpendicular"]
+    assert fit.at_bound({**row, "sideways_rule": "isotropic"}) == []
+    assert fit.at_bound({"friction_rotational": None}) == []
+
+
+def test_masking_keeps_the_per_tau_statistics_at_the_mask_and_the_others_whole():
+    stat = {"mean_par": np.arange(4.0), "sd_par": np.arange(4.0) + 10, "jump_rate": np.array([0.2])}
+    out = fit._masked(stat, np.array([True, False, True, False]))
+    assert out["mean_par"].tolist() == [0.0, 2.0] and out["sd_par"].tolist() == [10.0, 12.0]
+    assert out["jump_rate"].tolist() == [0.2]
+
+
+def test_the_variance_is_linear_given_the_rate_and_the_rate_is_found_inside_its_bounds():
+    taus = np.geomspace(0.1, 50, 12)
+
+    def unit(k):
+        return 2 * (taus - (1 - np.exp(-k * taus)) / k), 0.1 * taus
+
+    v, rate, chi2 = fit.fit_rate_and_variance(3.0 * unit(0.7)[0] + 0.1 * taus, np.full(12, 0.01), unit, (1e-2, 10.0))
+    assert v == pytest.approx(3.0, rel=1e-4) and rate == pytest.approx(0.7, rel=1e-3) and chi2 < 1e-4
+    # data below the offset: the variance stays >= 0
+    v0, _, _ = fit.fit_rate_and_variance(0.05 * taus, np.full(12, 0.01), unit, (1e-2, 10.0))
+    assert v0 == 0.0
+    # a rate beyond the bounds ends at the bound
+    _, edge, _ = fit.fit_rate_and_variance(3.0 * unit(50.0)[0] + 0.1 * taus, np.full(12, 0.01), unit, (1e-2, 10.0))
+    assert edge == pytest.approx(10.0, rel=1e-3)
+
+
+def test_the_rotational_diffusion_sums_the_torque_noise_and_the_jumps():
+    p = {"torque_variance": 0.8, "noise_time": 0.5, "friction_rotational": 2.0}
+    assert fit.rotational_diffusion(p) == pytest.approx(0.8 * 0.5 / (2 * 4.0))
+    assert fit.rotational_diffusion({**p, "heading_jump_rate": 0.1}) == pytest.approx(
+        0.05 + 0.1 * np.pi ** 2 / 3 / 2)
+
+
+def test_row_params_carry_the_row_s_channels_and_default_the_others():
+    p = fit.row_params({"drive_mean": 0.4, "drive_variance": 2.0, "friction": 5.0, "noise_time": 0.6,
+                        "torque_variance": 0.3, "friction_rotational": None}, aspect_ratio=3.0)
+    assert (p.drive_mean, p.drive_variance, p.friction, p.noise_time, p.torque_variance) == (0.4, 2.0, 5.0, 0.6, 0.3)
+    assert p.aspect_ratio == 3.0
+    assert p.friction_rotational == pytest.approx(5.0 * p.inertia)          # the default
+    assert p.friction_perpendicular == 5.0
+
+
+def test_the_distance_to_a_cdf_is_the_area_between_the_two():
+    uniform = lambda g: np.clip(g, 0.0, 1.0)
+    grid = 1.0 / 4000                                    # the integration grid's spacing
+    assert fit._wasserstein(np.array([0.5]), uniform, 0.0, 1.0) == pytest.approx(0.25, abs=grid)
+    assert fit._wasserstein(np.array([0.0, 1.0]), uniform, 0.0, 1.0) == pytest.approx(0.25, abs=grid)
+    step = lambda g: (g >= 0.3).astype(float)
+    assert fit._wasserstein(np.array([0.7]), step, 0.0, 1.0) == pytest.approx(0.4, abs=grid)
+
+
+def _tracks(speeds, n=400, dt=0.5):
+    """Rods moving along a fixed axis at these speeds (d/t0) with a small jitter."""
+    rng = np.random.default_rng(3)
+    pos = [np.column_stack([v * dt * np.arange(n) + rng.normal(0, 0.01, n), np.zeros(n)]) for v in speeds]
+    return targets.Tracks(dt, pos, [np.zeros(n) for _ in speeds], list(range(len(speeds))))
+
+
+def test_a_gamma_whose_seeds_are_mostly_locked_is_excluded_and_a_minority_is_dropped():
+    s = fit.FitSettings(taus=(0.5, 1.0, 2.0, 5.0), n_boot=4, locked_speed=0.05)
+    most = fit.fit_gamma(_tracks([0.01, 0.02, 1.0]), s, plate_speed=1.0)
+    assert most["locked_seeds"] == 2 and "2 of 3 seeds phase-locked" in most["excluded"]
+    assert "drive_mean" not in most
+    half = fit.fit_gamma(_tracks([0.01, 1.0]), s, plate_speed=1.0)        # one of two: not most
+    assert "excluded" not in half and half["dropped_seeds"] == [0] and half["n_seeds"] == 2
+    assert fit.fit_gamma(_tracks([0.01, 1.0]), s, plate_speed=None)["locked_seeds"] == 0
+    assert fit.fit_gamma(_tracks([0.01, 1.0]), s, plate_speed=0.1)["locked_seeds"] == 0  # 0.01 >= 0.005
