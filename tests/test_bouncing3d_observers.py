@@ -33,6 +33,7 @@ class ScriptedWorld:
         return self.poses[i]
 
     def rod_gap_m(self, i, j, cap):
+        assert (i, j) == (0, 1), "the pair gap is that of rods 0 and 1"
         return min(self.gap, cap)
 
 
@@ -98,6 +99,27 @@ def test_the_end_is_read_along_the_rod_from_its_geometric_centre():
         world2.manifold = [] if point is None else [(0, point, -1e-6, 1.0)]
         side.after_step(step, step * DT, obs.PlateContacts(world2))
     assert side.impacts[0][0][2] == obs.END_LIGHT
+    # a point exactly at the geometric centre is on neither side: with a light one it is both
+    world3 = ScriptedWorld(1)
+    world3.poses[0] = (np.array([0.0, 0.0, 0.003]), UP)
+    both = obs.Impacts(world3, ROD, 75.0)
+    for step, points in enumerate([[centre], [], [centre, centre + [0, 0, 1e-3]], [],
+                                   [centre, centre - [0, 0, 1e-3]]], start=1):
+        world3.manifold = [(0, q, -1e-6, 1.0) for q in points]
+        both.after_step(step, step * DT, obs.PlateContacts(world3))
+    assert [e for _, _, e, _ in both.impacts[0]] == [obs.END_BOTH, obs.END_BOTH]
+
+
+def test_the_impact_phase_is_the_plate_s_phase_modulo_one_period():
+    world = ScriptedWorld(1)
+    impacts = obs.Impacts(world, ROD, 75.0)
+    times = [0.0, 0.001, 0.0371, 0.05, 0.0853]
+    for step, t in enumerate(times):
+        world.manifold = touching(0, 0.004, world=world) if step % 2 == 0 else []
+        impacts.after_step(step + 1, t, obs.PlateContacts(world))
+    phases = [ph for _, ph, _, _ in impacts.impacts[0]]
+    np.testing.assert_allclose(phases, np.mod(2 * np.pi * 75.0 * np.array([0.0371, 0.0853]), 2 * np.pi))
+    assert max(phases) > np.pi
 
 
 def test_rods_are_followed_apart_and_a_rod_released_in_the_air_lands_without_an_impact():
