@@ -90,3 +90,35 @@ def test_inputs_are_checked():
         VelocityCorrelation().compute(np.zeros((2, 5, 2)), np.zeros((2, 5)))
     with pytest.raises(RuntimeError, match="compute"):
         VelocityCorrelation().C
+
+
+def test_a_pair_on_an_edge_falls_in_the_bin_above_and_the_last_edge_is_outside():
+    edges = np.array([0.0, 1.0, 2.0, 3.0])
+    pos = np.array([[[0.0, 0.0], [2.0, 0.0], [0.0, 3.0], [10.0, 0.0]]])   # separations 2, 3, sqrt(13), ...
+    vel = np.array([[[1.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0]]])
+    corr = VelocityCorrelation(edges=edges).compute(pos, vel)
+    assert corr.pairs.tolist() == [0, 0, 1]
+    assert np.isnan(corr.C[:2]).all() and corr.C[2] == pytest.approx(1.0)
+    assert corr.pairs.dtype.kind == "i"
+
+
+def test_the_contact_decay_length_starts_at_the_contact_it_is_given():
+    rng = np.random.default_rng(4)
+    pos = rng.uniform(0, 30, (3, 600, 2))
+    wave = np.stack([np.cos(pos[..., 0] / 3.0), np.sin(pos[..., 0] / 3.0)], -1)
+    corr = VelocityCorrelation(edges=np.arange(0.0, 15.0, 0.5), contact=3.0).compute(pos, wave)
+    assert corr.contact_decay_length == pytest.approx(contact_decay_length(corr.centres, corr.C, 3.0))
+    assert corr.contact_decay_length != pytest.approx(contact_decay_length(corr.centres, corr.C, 1.0))
+    assert np.isnan(contact_decay_length(np.array([1.0, 2.0]), np.array([0.0, -0.5])))   # C(r_c) = 0
+    VelocityCorrelation(contact=0.0)
+    for bad in (-0.1, float("inf"), float("nan")):
+        with pytest.raises(ValueError, match=r"^contact must be a finite separation >= 0"):
+            VelocityCorrelation(contact=bad)
+
+
+def test_zero_speeds_leave_a_bin_undefined_and_the_default_bins_are_one_d_to_twenty():
+    pos = np.array([[[0.0, 0.0], [0.5, 0.0], [5.2, 0.0]]])
+    vel = np.array([[[0.0, 0.0], [0.0, 0.0], [1.0, 0.0]]])
+    corr = VelocityCorrelation().compute(pos, vel)
+    np.testing.assert_array_equal(corr.edges, np.arange(21.0))
+    assert corr.pairs[0] == 1 and np.isnan(corr.C[0]) and corr.pairs[4] == 1 and corr.pairs[5] == 1
