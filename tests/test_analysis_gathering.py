@@ -136,7 +136,8 @@ def test_the_gather_time_error_is_half_the_spread_of_the_times_at_the_plateau_mo
     assert result["value"] == gathering.gather_time(t, f, 0.40)
     assert result["error"] == pytest.approx(0.5 * (high - low)) and high - low > 20.0
     for missing in (None, float("nan")):
-        assert math.isnan(gathering.gather_time_and_error(t, f, 0.4, missing)["error"])
+        alone = gathering.gather_time_and_error(t, f, 0.4, missing)
+        assert math.isnan(alone["error"]) and alone["value"] == gathering.gather_time(t, f, 0.4)
     assert math.isnan(gathering.gather_time(t, f, float("nan")))
     assert math.isnan(gathering.gather_time(t, f, f[0]))                     # no rise to a plateau
     assert math.isnan(gathering.gather_time(t, np.minimum(f, 0.2), 0.4))     # the level never reached
@@ -147,6 +148,9 @@ def test_the_gather_level_is_one_minus_one_over_e_of_the_rise_from_the_first_fra
     step = np.where(t >= 4, 1.0, 0.0) * (1 - np.exp(-1.0)) + 0.1   # reaches the level at frame 4
     assert gathering.gather_time(t, step, 1.1, smoothing=1) == 4.0
     assert math.isnan(gathering.gather_time(t, step - 1e-9, 1.1, smoothing=1))
+    # the rise is counted from the first frame, not the second
+    rise = np.array([0.0, 0.5, 0.5, 0.7, 0.7, 1.0, 1.0, 1.0, 1.0, 1.0])      # 0.632 first at frame 3
+    assert gathering.gather_time(t, rise, 1.0, smoothing=1) == 3.0
     # a running mean of 3 frames: the level is reached one frame later
     assert gathering.gather_time(t, step, 1.1, smoothing=3) == 5.0
 
