@@ -1,5 +1,9 @@
 """Small builders shared by the tests."""
+import contextlib
+import importlib
+import io
 import math
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -121,3 +125,17 @@ def names(word: str, line: str) -> bool:
     head, _, rest = word.partition(" ")
     flag = "--" + head.replace("_", "-") + (" " + rest if rest else "")
     return word in line or flag in line
+
+
+def command(package: str, *args) -> SimpleNamespace:
+    """``python -m package args`` run in this process (the test is about what the command
+    does, not about its process): returncode, stdout and stderr as text."""
+    main = importlib.import_module(f"{package}.cli").main
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        try:
+            code = main([str(a) for a in args])
+        except SystemExit as stop:                   # argparse's refusals
+            code = stop.code
+    return SimpleNamespace(returncode=0 if code is None else int(code), stdout=out.getvalue(),
+                           stderr=err.getvalue())

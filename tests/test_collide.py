@@ -3,12 +3,11 @@ and collisions, the 3D world of colliding rods (their materials, their contact, 
 turns) and the three commands."""
 import json
 import math
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 
+from helpers import command
 from rods_common import collision as meet
 from reduced2d.experiments import collision as coll2d
 from reduced2d.params import ModelParams
@@ -144,8 +143,7 @@ def test_noiseless_crossing_rods_turn_into_one_travelling_pair():
 def test_rods_collective_collide_refuses_bad_input():
     for args, flag in ((["--angles", "0,170"], "angles"), (["--pairs", "0"], "pairs"),
                        (["--duration", "0"], "--duration")):
-        done = subprocess.run([sys.executable, "-m", "reduced2d", "collide", "--gamma", "2", *args],
-                              capture_output=True, text=True)
+        done = command("reduced2d", "collide", "--gamma", "2", *args)
         assert done.returncode == 2 and flag in done.stderr and len(done.stderr.strip().splitlines()) == 1
 
 
@@ -235,30 +233,27 @@ def test_joint_frame_turns_keep_every_recorded_pose_and_the_rods_relative_pose()
 
 def test_the_three_collision_commands_share_their_keys(tmp_path):
     out = tmp_path / "c.h5"
-    done = subprocess.run([sys.executable, "-m", "bouncing3d", "collide", "--gamma", "2", "--angles", "0",
-                           "--pairs", "1", "--duration", "2", "--workers", "1", "--out", str(out), "--json"],
-                          capture_output=True, text=True)
+    done = command("bouncing3d", "collide", "--gamma", "2", "--angles", "0",
+                   "--pairs", "1", "--duration", "2", "--workers", "1", "--out", str(out), "--json")
     assert done.returncode == 0, done.stderr
     found = json.loads(done.stdout)
     case = found["cases"][0]
     assert case["n_pairs"] == 1 and case["n_touched"] == 1 and case["tilt_fraction"] is not None
-    two_d = subprocess.run([sys.executable, "-m", "reduced2d", "collide", "--gamma", "2", "--angles", "0",
-                            "--pairs", "2", "--duration", "1.32", "--json"], capture_output=True, text=True)
+    two_d = command("reduced2d", "collide", "--gamma", "2", "--angles", "0",
+                    "--pairs", "2", "--duration", "1.32", "--json")
     assert two_d.returncode == 0, two_d.stderr
     other = json.loads(two_d.stdout)
     assert set(other["cases"][0]) == set(case)
     assert set(other["by_approach"][0]["bins"][0]) == set(found["by_approach"][0]["bins"][0])
-    again = subprocess.run([sys.executable, "-m", "bouncing3d", "collide-summary", str(out), "--json"],
-                           capture_output=True, text=True)
+    again = command("bouncing3d", "collide-summary", str(out), "--json")
     assert json.loads(again.stdout) == found
-    compared = subprocess.run([sys.executable, "-m", "calibration", "collide-compare", str(out), "--json"],
-                              capture_output=True, text=True)
+    compared = command("calibration", "collide-compare", str(out), "--json")
     assert compared.returncode == 0, compared.stderr
     row = json.loads(compared.stdout)["cases"][0]
     assert row["heading_change_abs_deg"]["3d"] == pytest.approx(case["heading_change_abs_deg"])
     assert row["heading_change_abs_deg"]["2d"] is not None
-    bad = subprocess.run([sys.executable, "-m", "bouncing3d", "collide", "--gamma", "2", "--angles", "0,170",
-                          "--out", str(tmp_path / "x.h5")], capture_output=True, text=True)
+    bad = command("bouncing3d", "collide", "--gamma", "2", "--angles", "0,170",
+                  "--out", str(tmp_path / "x.h5"))
     assert bad.returncode == 2 and "angles" in bad.stderr
 
 

@@ -1,10 +1,9 @@
 """GSD export: frames read back equal the H5MD frames; freud and OVITO read them."""
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 
+from helpers import command
 from reduced2d import trajectory
 from reduced2d.analysis import NearestNeighbourOrder
 from reduced2d.export import heading_from_quaternions, orientation_quaternions, rod_shape
@@ -13,7 +12,7 @@ gsd_hoomd = pytest.importorskip("gsd.hoomd")
 
 
 def _cli(*args):
-    return subprocess.run([sys.executable, "-m", "reduced2d", *args], capture_output=True, text=True)
+    return command("reduced2d", *args)
 
 
 @pytest.fixture(scope="module")

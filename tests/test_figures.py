@@ -1,11 +1,10 @@
 """reduced2d.figures: capsule geometry, the paper's figures, and write_figures on a real run."""
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 from PIL import Image
 
+from helpers import command
 from reduced2d import figures
 from reduced2d.analysis import rod_area
 from reduced2d.params import ParameterError
@@ -99,9 +98,9 @@ def test_velocity_field_figure_shows_a_vortex():
 @pytest.fixture(scope="module")
 def small_run(tmp_path_factory):
     path = tmp_path_factory.mktemp("run") / "small.h5"
-    subprocess.run([sys.executable, "-m", "reduced2d", "run", "--n", "60", "--radius", "8",
-                    "--t-end", "12", "--output-interval", "0.5", "--seed", "2", "--threads", "1",
-                    "--out", str(path), "--no-progress"], check=True, capture_output=True)
+    done = command("reduced2d", "run", "--n", "60", "--radius", "8", "--t-end", "12", "--output-interval",
+                   "0.5", "--seed", "2", "--threads", "1", "--out", str(path), "--no-progress")
+    assert done.returncode == 0, done.stderr
     return path
 
 

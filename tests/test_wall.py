@@ -2,12 +2,11 @@
 (the frictionless one: a rod sliding along it keeps its speed; the default, frictional one:
 it does not), and both commands."""
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 
+from helpers import command
 from rods_common import wall as stay
 from reduced2d.experiments import wall as wall2d
 from reduced2d.params import ModelParams
@@ -110,8 +109,8 @@ def test_the_default_wall_takes_the_speed_along_it():
 
 
 def test_rods_collective_wall_json_has_the_keys_of_rods_bounce_wall_summary():
-    done = subprocess.run([sys.executable, "-m", "reduced2d", "wall", "--gamma", "2", "--angles", "0",
-                           "--seeds", "2", "--duration", "1.32", "--json"], capture_output=True, text=True)
+    done = command("reduced2d", "wall", "--gamma", "2", "--angles", "0",
+                   "--seeds", "2", "--duration", "1.32", "--json")
     assert done.returncode == 0, done.stderr
     row = json.loads(done.stdout)[0]
     keys = {"gamma", "aspect_ratio", "angle_deg", "duration_s", "residence_time_s",
@@ -123,24 +122,23 @@ def test_rods_collective_wall_json_has_the_keys_of_rods_bounce_wall_summary():
 
 def test_rods_bounce_wall_writes_stays_with_the_same_keys(tmp_path):
     out = tmp_path / "w.h5"
-    done = subprocess.run([sys.executable, "-m", "bouncing3d", "wall", "--gamma", "2", "--angles", "0",
-                           "--seeds", "1", "--duration", "2", "--workers", "1", "--out", str(out),
-                           "--json"], capture_output=True, text=True)
+    done = command("bouncing3d", "wall", "--gamma", "2", "--angles", "0",
+                   "--seeds", "1", "--duration", "2", "--workers", "1", "--out", str(out),
+                   "--json")
     assert done.returncode == 0, done.stderr
     row = json.loads(done.stdout)[0]
-    two_d = subprocess.run([sys.executable, "-m", "reduced2d", "wall", "--gamma", "2", "--angles", "0",
-                            "--seeds", "1", "--duration", "0.66", "--json"], capture_output=True, text=True)
+    two_d = command("reduced2d", "wall", "--gamma", "2", "--angles", "0",
+                    "--seeds", "1", "--duration", "0.66", "--json")
     assert set(row) == set(json.loads(two_d.stdout)[0])
     assert row["n_touched"] == 1 and row["tilt_fraction"] is not None
     from bouncing3d import io
     _, runs = io.read(str(out))
     run = runs[2.0][0]
     assert len(run["wall_contact_t_s"]) >= 1 and run["angle_deg"] == 0.0
-    again = subprocess.run([sys.executable, "-m", "bouncing3d", "wall-summary", str(out), "--json"],
-                           capture_output=True, text=True)
+    again = command("bouncing3d", "wall-summary", str(out), "--json")
     assert json.loads(again.stdout) == [row]
-    bad = subprocess.run([sys.executable, "-m", "bouncing3d", "wall", "--gamma", "2", "--angles", "0,95",
-                          "--out", str(tmp_path / "x.h5")], capture_output=True, text=True)
+    bad = command("bouncing3d", "wall", "--gamma", "2", "--angles", "0,95",
+                  "--out", str(tmp_path / "x.h5"))
     assert bad.returncode == 2 and "angles" in bad.stderr
     # the same file against the calibrated 2D rods: both sides of every compared quantity
     from calibration.cli import main as calibrate
