@@ -105,8 +105,11 @@ def test_jumps_are_counted_on_non_overlapping_intervals_of_the_jump_time():
     np.testing.assert_array_equal(sub.jumps, mom.jumps[[2, 0]])
     np.testing.assert_array_equal(sub.par2, mom.par2[[2, 0]])
     np.testing.assert_array_equal(sub.taus, mom.taus)
-    np.testing.assert_array_equal(targets.seed_moments(tr, [0.5], jump_tau=0.1).jump_time,
-                                  [60 * 0.5, 80 * 0.5, 90 * 0.5])   # at least one frame
+    every_frame = targets.seed_moments(tr, [0.5], jump_tau=0.1)        # at least one frame
+    np.testing.assert_array_equal(every_frame.jump_time, [60 * 0.5, 80 * 0.5, 90 * 0.5])
+    np.testing.assert_array_equal(every_frame.jumps, [jump_mask(np.diff(h)).sum() for h in tr.headings])
+    even = targets.Tracks(0.5, [np.zeros((60, 2))], [np.zeros(60)], [0])
+    assert targets.seed_moments(even, [0.5], jump_tau=0.1).jump_time.tolist() == [59 * 0.5]
     short = targets.Tracks(0.5, [np.zeros((10, 2))], [np.zeros(10)], [0])
     assert targets.seed_moments(short, [0.5], jump_tau=3.0).jumps.tolist() == [0.0]
 
@@ -124,6 +127,9 @@ def test_lags_are_the_nearest_frames_from_one_to_a_fifth_of_the_shortest_track()
     for bad in ([0.2], [6.5]):
         with pytest.raises(ValueError, match=r"^taus must lie in \[0\.5, 6\] t0"):
             tr.lags(bad)
+    odd = targets.Tracks(0.5, [np.zeros((62, 2))], [np.zeros(62)], [0])   # a fifth of 62 frames: 12
+    with pytest.raises(ValueError, match=r"^taus must lie in \[0\.5, 6\] t0"):
+        odd.lags([6.5])
     with pytest.raises(ValueError, match="no rods"):
         targets.Tracks(0.5, [], [], [])
     for dt in (0.0, -1.0, float("nan")):
@@ -148,6 +154,7 @@ def test_bootstrap_resamples_seeds_and_the_errors_are_the_spread_of_the_pooled_s
     resamples = targets.bootstrap(mom, 40, rng)
     assert len(resamples) == 40 and all(r.shape == (3,) and 0 <= r.min() and r.max() <= 2 for r in resamples)
     assert len({tuple(r) for r in resamples}) > 5
+    assert any(0 in r for r in resamples) and any(2 in r for r in resamples)
     err = targets.statistic_errors(mom, resamples)
     for key in ("mean_par", "sd_par", "var_perp", "msd_turn", "var_side", "jump_rate"):
         want = np.std([mom.pooled(r)[key] for r in resamples], axis=0, ddof=1)
