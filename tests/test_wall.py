@@ -141,19 +141,14 @@ def test_rods_bounce_wall_writes_stays_with_the_same_keys(tmp_path):
                   "--out", str(tmp_path / "x.h5"))
     assert bad.returncode == 2 and "angles" in bad.stderr
     # the same file against the calibrated 2D rods: both sides of every compared quantity
-    from calibration.cli import main as calibrate
-    import contextlib
-    import io as text_io
-    buffer = text_io.StringIO()
-    with contextlib.redirect_stdout(buffer):
-        assert calibrate(["wall-compare", str(out), "--json"]) == 0
-    rows = json.loads(buffer.getvalue())
+    compared = command("calibration", "wall-compare", str(out), "--json")
+    assert compared.returncode == 0, compared.stderr
+    rows = json.loads(compared.stdout)
     assert len(rows) == 1 and rows[0]["angle_deg"] == 0.0 and rows[0]["n_touched"] == 1
     for key in ("residence_time_s", "escape_fraction", "touching_fraction"):
         assert rows[0][key]["3d"] == row[key] and rows[0][key]["2d"] is not None
     assert rows[0]["residence_survival"]["3d"]["n"] == 1
-    with contextlib.redirect_stdout(text_io.StringIO()):
-        assert calibrate(["wall-compare", str(tmp_path / "none.h5")]) == 2
+    assert command("calibration", "wall-compare", str(tmp_path / "none.h5")).returncode == 2
 
 
 def test_survival_is_the_kaplan_meier_estimate_of_censored_stays():
