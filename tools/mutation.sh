@@ -27,8 +27,8 @@ declare -A TESTS=(
   [bouncing3d/stats.py]="tests/test_bouncing3d_stats.py"
   [bouncing3d/observers.py]="tests/test_bouncing3d_observers.py tests/test_bouncing3d_engine.py tests/test_bouncing3d_impacts.py"
   [bouncing3d/actuators.py]="tests/test_bouncing3d_engine.py tests/test_bouncing3d_roughness.py tests/test_bouncing3d_isotropy.py"
-  [rods_common/wall.py]="tests/test_wall.py"
-  [rods_common/collision.py]="tests/test_collide.py"
+  [rods_common/wall.py]="tests/test_twin_measures.py tests/test_wall.py"
+  [rods_common/collision.py]="tests/test_twin_measures.py tests/test_collide.py"
 )
 modules=("$@")
 [ ${#modules[@]} -eq 0 ] && modules=("${!TESTS[@]}")
@@ -52,7 +52,7 @@ except OSError:
 tested = s["total"] - s["no_tests"] - s["skipped"]
 print(f"{sys.argv[2]}: {s['killed']} / {tested} killed = {100 * s['killed'] / max(tested, 1):.1f} %"
       f" (survived {s['survived']}, timeout {s['timeout']}, suspicious {s['suspicious']}"
-      f" (slower than the clean run: a loaded machine), segfault {s['segfault']}, no tests {s['no_tests']})")
+      f" (the worker ended outside the tests), segfault {s['segfault']}, no tests {s['no_tests']})")
 PY
   if [ -n "${MUTATION_OUT:-}" ]; then
     mkdir -p "$MUTATION_OUT"
