@@ -6,7 +6,8 @@
 # never touched (a test list may carry pytest options: calibration/fit.py deselects the 40 s
 # bootstrap test, which checks targets.py's resampling; the fit's round trips stay); prints one
 # line per module: killed / (mutants with tests) and the score.  With
-# MUTATION_OUT=DIR the surviving mutants of each module (their diffs) are kept in DIR/<module>.txt.
+# MUTATION_OUT=DIR the surviving mutants of each module (their diffs) are kept in DIR/<module>.txt,
+# with the 'suspicious' ones (a worker that ended outside the tests; run by hand, they pass).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 declare -A TESTS=(
@@ -56,7 +57,7 @@ print(f"{sys.argv[2]}: {s['killed']} / {tested} killed = {100 * s['killed'] / ma
 PY
   if [ -n "${MUTATION_OUT:-}" ]; then
     mkdir -p "$MUTATION_OUT"
-    (cd "$work" && for m in $(mutmut results 2>/dev/null | awk -F: '/: survived/ {print $1}'); do
+    (cd "$work" && for m in $(mutmut results 2>/dev/null | awk -F: '/: (survived|suspicious)/ {print $1}'); do
        echo "== $m"; mutmut show "$m" 2>/dev/null; done) > "$MUTATION_OUT/${module//\//_}.txt" || true
   fi
   rm -rf "$work"
