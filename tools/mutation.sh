@@ -7,7 +7,7 @@
 # bootstrap test, which checks targets.py's resampling; the fit's round trips stay); prints one
 # line per module: killed / (mutants with tests) and the score.  With
 # MUTATION_OUT=DIR the surviving mutants of each module (their diffs) are kept in DIR/<module>.txt,
-# with the 'suspicious' ones (a worker that ended outside the tests; run by hand, they pass).
+# with the 'suspicious' ones (a worker that ended outside the tests: the one run by hand passed).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 declare -A TESTS=(
