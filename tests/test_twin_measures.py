@@ -16,32 +16,34 @@ class Refused(ValueError):
     """The error a caller hands in: the checks raise it, not their own."""
 
 
-def test_the_wall_release_limits_are_the_twins_shared_ones():
-    stay.check_release([0.0, 89.9], 1, 1.0 + 1e-9)
-    stay.check_release([], stay.MAX_RODS, 10.0)
-    for kwargs, words in (({"angles_deg": [90.0]}, r"^angles must lie in \[0, 90\) degrees \(got 90\)$"),
-                          ({"angles_deg": [-1.0]}, r"^angles must lie in \[0, 90\) degrees \(got -1\)$"),
-                          ({"n_rods": 0}, r"^the rods per angle \(seeds\) must be in \[1, 10000\] \(got 0\)$"),
-                          ({"n_rods": stay.MAX_RODS + 1}, r"\(got 10001\)$"),
-                          ({"distance_l": 1.0}, r"^distance_l must be in \(1, 10\] rod lengths \(got 1\)$"),
-                          ({"distance_l": 10.5}, r"\(got 10.5\)$"),
-                          ({"distance_l": float("nan")}, r"^distance_l")):
-        with pytest.raises(Refused, match=words):
-            stay.check_release(**kwargs, error=Refused)
+RELEASES = {
+    "wall": (stay, [([0.0, 89.9], 1, 1.0 + 1e-9), ([], stay.MAX_RODS, 10.0)],
+             [({"angles_deg": [90.0]}, r"^angles must lie in \[0, 90\) degrees \(got 90\)$"),
+              ({"angles_deg": [-1.0]}, r"^angles must lie in \[0, 90\) degrees \(got -1\)$"),
+              ({"n_rods": 0}, r"^the rods per angle \(seeds\) must be in \[1, 10000\] \(got 0\)$"),
+              ({"n_rods": stay.MAX_RODS + 1}, r"\(got 10001\)$"),
+              ({"distance_l": 1.0}, r"^distance_l must be in \(1, 10\] rod lengths \(got 1\)$"),
+              ({"distance_l": 10.5}, r"\(got 10.5\)$"),
+              ({"distance_l": float("nan")}, r"^distance_l")]),
+    "collision": (meet, [([0.0, 150.0], 1, 1.2 + 1e-9), ([], meet.MAX_PAIRS, 4.0)],
+                  [({"angles_deg": [150.5]}, r"^angles must lie in \[0, 150\] degrees \(got 150.5\)$"),
+                   ({"angles_deg": [-0.5]}, r"\(got -0.5\)$"),
+                   ({"n_pairs": 0}, r"^pairs must be in \[1, 10000\] \(got 0\)$"),
+                   ({"n_pairs": meet.MAX_PAIRS + 1}, r"\(got 10001\)$"),
+                   ({"separation_l": 1.2}, r"^separation_l must be in \(1.2, 4\] rod lengths \(got 1.2\)$"),
+                   ({"separation_l": 4.5}, r"\(got 4.5\)$"),
+                   ({"separation_l": float("inf")}, r"^separation_l")]),
+}
 
 
-def test_the_collision_release_limits_are_the_twins_shared_ones():
-    meet.check_release([0.0, 150.0], 1, 1.2 + 1e-9)
-    meet.check_release([], meet.MAX_PAIRS, 4.0)
-    for kwargs, words in (({"angles_deg": [150.5]}, r"^angles must lie in \[0, 150\] degrees \(got 150.5\)$"),
-                          ({"angles_deg": [-0.5]}, r"\(got -0.5\)$"),
-                          ({"n_pairs": 0}, r"^pairs must be in \[1, 10000\] \(got 0\)$"),
-                          ({"n_pairs": meet.MAX_PAIRS + 1}, r"\(got 10001\)$"),
-                          ({"separation_l": 1.2}, r"^separation_l must be in \(1.2, 4\] rod lengths \(got 1.2\)$"),
-                          ({"separation_l": 4.5}, r"\(got 4.5\)$"),
-                          ({"separation_l": float("inf")}, r"^separation_l")):
+@pytest.mark.parametrize("twin", sorted(RELEASES))
+def test_the_release_limits_are_the_twins_shared_ones(twin):
+    module, allowed, refused = RELEASES[twin]
+    for args in allowed:
+        module.check_release(*args)
+    for kwargs, words in refused:
         with pytest.raises(Refused, match=words):
-            meet.check_release(**kwargs, error=Refused)
+            module.check_release(**kwargs, error=Refused)
 
 
 def test_the_first_stay_runs_from_the_first_touch_to_the_first_later_leaving():
