@@ -22,7 +22,7 @@ declare -A TESTS=(
   [reduced2d/analysis/correlation.py]="tests/test_analysis_correlation.py"
   [reduced2d/analysis/alignment.py]="tests/test_analysis_alignment.py"
   [reduced2d/analysis/measure.py]="tests/test_analysis_measure.py"
-  [reduced2d/analysis/_validation.py]="tests/test_analysis_gathering.py tests/test_analysis_density.py tests/test_analysis_fluctuations.py tests/test_analysis_order.py tests/test_analysis_velocity.py tests/test_analysis_correlation.py tests/test_analysis_alignment.py"
+  [reduced2d/analysis/_validation.py]="tests/test_analysis_checks.py tests/test_analysis_gathering.py tests/test_analysis_density.py tests/test_analysis_fluctuations.py tests/test_analysis_order.py tests/test_analysis_velocity.py tests/test_analysis_correlation.py tests/test_analysis_alignment.py"
   [calibration/fit.py]="tests/test_calibration_fit_parts.py tests/test_calibration_synthetic.py --deselect=tests/test_calibration_synthetic.py::test_bootstrap_errors_equal_the_spread_of_fits_over_independent_data"
   [calibration/targets.py]="tests/test_calibration_targets.py tests/test_calibration_synthetic.py"
   [bouncing3d/stats.py]="tests/test_bouncing3d_stats.py"
