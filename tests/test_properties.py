@@ -5,9 +5,9 @@ import string
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings, strategies as st
+from hypothesis import HealthCheck, example, given, settings, strategies as st
 
-from reduced2d.kernels.geometry import closest_points
+from reduced2d.kernels.geometry import PARALLEL_SIN2, closest_points
 from rods_common.h5md import Trajectory
 from rods_common.placement import segment_distances
 from rods_common.ranges import parse_values
@@ -30,6 +30,16 @@ def _closest(a, b):
                           b[0], b[1], math.cos(b[2]), math.sin(b[2]), b[3])
     assert -a[3] - 1e-12 <= s <= a[3] + 1e-12 and -b[3] - 1e-12 <= t <= b[3] + 1e-12
     return float(np.linalg.norm(_points(a, s) - _points(b, t)))
+
+
+def _tolerance(a, b):
+    """How far the kernel's distance may lie from the exact one: 1e-9, and for axes closer to
+    parallel than PARALLEL_SIN2 (sin^2 of their angle), which the kernel takes as parallel (the
+    middle of the overlap, no spurious torque), the overlap's length times that sine."""
+    c = math.cos(a[2]) * math.cos(b[2]) + math.sin(a[2]) * math.sin(b[2])
+    if 1.0 - c * c > PARALLEL_SIN2:              # as the kernel decides it
+        return 1e-9
+    return 1e-9 + 2 * min(a[3], b[3]) * math.sqrt(PARALLEL_SIN2)
 
 
 def _to_segment(x, seg):
@@ -57,18 +67,20 @@ def _brute(a, b, n=401, rounds=6):
 
 @settings(max_examples=150, deadline=None)
 @given(segment, segment)
+@example((0.0, 1.0, 0.0, 1.0), (0.0, 0.0, 1.192092896e-07, 1.0))   # taken as parallel by the kernel
 def test_closest_points_are_the_closest_by_brute_force(a, b):
-    """The brute force lies at or above the true least distance and within 1e-9 of it."""
+    """The brute force lies at or above the true least distance (within the kernel's tolerance
+    for nearly parallel axes) and within 1e-9 of it."""
     exact = _closest(a, b)
     brute = _brute(a, b)
-    assert exact <= brute + 1e-9
+    assert exact <= brute + _tolerance(a, b)
     assert brute - exact < 1e-9
 
 
 @settings(max_examples=150, deadline=None)
 @given(segment, segment)
 def test_closest_distance_does_not_depend_on_the_order_of_the_rods(a, b):
-    assert _closest(a, b) == pytest.approx(_closest(b, a), abs=1e-9)
+    assert _closest(a, b) == pytest.approx(_closest(b, a), abs=_tolerance(a, b))
 
 
 @settings(max_examples=150, deadline=None)
@@ -79,11 +91,12 @@ def test_closest_distance_is_unchanged_by_a_rigid_motion(a, b, phi, dx, dy):
     def moved(seg):
         x, y, ang, h = seg
         return (c * x - s * y + dx, s * x + c * y + dy, ang + phi, h)
-    assert _closest(moved(a), moved(b)) == pytest.approx(_closest(a, b), abs=1e-8)
+    assert _closest(moved(a), moved(b)) == pytest.approx(_closest(a, b), abs=1e-8 + _tolerance(a, b))
 
 
 @settings(max_examples=100, deadline=None)
 @given(segment, half, st.lists(st.tuples(coord, coord, angle), min_size=1, max_size=5))
+@example((0.0, 1.0, 0.0, 1.0), 1.0, [(0.0, 0.0, 1.192092896e-07)])   # nearly parallel: 1 - 1.2e-7 apart
 def test_the_placement_distances_agree_with_the_kernel(a, k, others):
     """rods_common.placement (numpy, for placing rods) and the kernel's closest points (numba,
     for forces) are two codes of one distance."""
@@ -91,7 +104,8 @@ def test_the_placement_distances_agree_with_the_kernel(a, k, others):
     q = np.array([o[:2] for o in others])
     w = np.array([[math.cos(o[2]), math.sin(o[2])] for o in others])
     got = segment_distances(p, u, a[3], q, w, k)
-    np.testing.assert_allclose(got, [_closest(a, (*o, k)) for o in others], atol=1e-9)
+    for d, o in zip(got, others):
+        assert abs(d - _closest(a, (*o, k))) <= _tolerance(a, (*o, k))
 
 
 @given(st.text(alphabet=string.digits + ":,.-+eE infa", max_size=30))
