@@ -5,6 +5,8 @@ the collective runs (contacts off), so their statistics are those of one rod in 
 """
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 from ..params import ModelParams, RunParams
@@ -59,10 +61,18 @@ def axial_displacement_moments(model: ModelParams, times):
     return mean, var
 
 
+@lru_cache(maxsize=8)
+def _gauss_legendre(n_nodes):
+    """Gauss-Legendre nodes and weights (n,) on [-1, 1], computed once per n (read-only)."""
+    x, w = np.polynomial.legendre.leggauss(n_nodes)
+    x.flags.writeable = w.flags.writeable = False
+    return x, w
+
+
 def _phase_nodes(taus, noise_time, n_nodes):
     """Gauss-Legendre nodes c (n_t, 2 n) and weights (n_t, 2 n) summing to 1 for the noise
     phase c uniform in [0, tau_xi), split where a block edge crosses the interval's end."""
-    x, w = np.polynomial.legendre.leggauss(int(n_nodes))
+    x, w = _gauss_legendre(int(n_nodes))
     split = np.mod(-taus, noise_time)[:, None]
     lo = [np.zeros_like(split), split]
     hi = [split, np.full_like(split, noise_time)]
