@@ -114,6 +114,15 @@ class Trajectory:
     def __init__(self, path, mode="r", _file=None):
         self.path = str(path)
         self.f = _file if _file is not None else _open_file(path, mode)
+        self._datasets = {}
+
+    def _dataset(self, name):
+        """The h5py dataset ``particles/rods/<name>``, looked up once (a frame's write touches
+        six of them)."""
+        ds = self._datasets.get(name)
+        if ds is None:
+            ds = self._datasets[name] = self.f["particles/rods/" + name]
+        return ds
 
     @classmethod
     def create(cls, path, n_rods, config: dict, dt: float) -> "Trajectory":
@@ -153,7 +162,7 @@ class Trajectory:
     @property
     def frames(self) -> int:
         """Frames written whole."""
-        return self.f["particles/rods/position/step"].shape[0]
+        return self._dataset("position/step").shape[0]
 
     @property
     def steps(self) -> np.ndarray:
@@ -198,17 +207,16 @@ class Trajectory:
         if shutil.disk_usage(os.path.dirname(os.path.abspath(self.path))).free < need:
             raise OSError(errno.ENOSPC, f"no space left on the device for the next frame ({need} bytes); "
                                         "free some and resume", self.path)
-        rods = self.f["particles/rods"]
         k = self.frames
         for name, data in arrays.items():
-            ds = rods[name]["value"]
+            ds = self._dataset(name + "/value")
             ds.resize(k + 1, axis=0)
             ds[k] = data
         self.f.flush()                       # the values are on disk before the step names them
-        rods["position/time"].resize((k + 1,))
-        rods["position/time"][k] = time
-        rods["position/step"].resize((k + 1,))
-        rods["position/step"][k] = step
+        for name, value in (("position/time", time), ("position/step", step)):
+            ds = self._dataset(name)
+            ds.resize((k + 1,))
+            ds[k] = value
         self.f.flush()
 
 
