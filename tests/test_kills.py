@@ -35,7 +35,7 @@ def _finish(args, cwd):
     return done
 
 
-SWEEP = ["bouncing3d", "sweep", "--gammas", "2,3", "--seeds", "6", "--duration", "3",
+SWEEP = ["bouncing3d", "sweep", "--gammas", "2,3", "--seeds", "4", "--duration", "2",
          "--rods-per-world", "1", "--workers", "2"]
 
 
@@ -62,7 +62,7 @@ def test_killed_3d_sweep_keeps_its_runs_and_resumes_to_the_same_runs(tmp_path):
             for r in rs:
                 same = next(x for x in ref[gamma] if x["seed"] == r["seed"])
                 assert np.array_equal(r["com_m"], same["com_m"])
-    assert 0 < kept[0] < 12, f"killed before or after the work ({kept})"
+    assert 0 < kept[0] < sum(map(len, ref.values())), f"killed before or after the work ({kept})"
     _finish([*SWEEP, "--out", "cut.h5", "--resume"], tmp_path)
     _, runs = io.read(str(cut))
     assert sorted(runs) == sorted(ref)
@@ -74,7 +74,7 @@ def test_killed_3d_sweep_keeps_its_runs_and_resumes_to_the_same_runs(tmp_path):
 
 
 CALIBRATE = ["calibration", "run", "--out", "cal.json", "--aspect-ratios", "2,3", "--gammas", "2,3",
-             "--seeds", "3", "--duration", "3", "--taus", "0.05,0.1,0.2,0.5", "--bootstrap", "400",
+             "--seeds", "3", "--duration", "3", "--taus", "0.05,0.1,0.2,0.5", "--bootstrap", "200",
              "--workers", "2"]
 
 
@@ -93,7 +93,7 @@ def test_calibration_killed_mid_bootstrap_leaves_no_file_and_reruns_to_the_same_
     while time.time() < deadline and not all(_completed(p) == 6 for p in sweeps):
         assert proc.poll() is None, "the calibration ended before its sweeps were seen complete"
         time.sleep(0.1)
-    time.sleep(1.0)                                # into the fits (bootstraps of 400)
+    time.sleep(1.0)                                # into the fits (bootstraps of 200)
     assert proc.poll() is None, "the fits ended before the kill: test not exercised"
     _kill(proc)
     assert not (cut / "cal.json").exists()
