@@ -4,6 +4,8 @@ Quick tests use a few seeds and seconds; the slow ones (--runslow) repeat the
 convergence and scale checks with more statistics.
 """
 
+from functools import lru_cache
+
 import numpy as np
 import pytest
 
@@ -15,9 +17,12 @@ from bouncing3d.stats import drift_velocity, mean_sem
 from helpers import bouncing_ball_flights
 
 
+@lru_cache(maxsize=4)
 def drifts(config):
-    """Per-seed (parallel, perpendicular) drift [m/s], arrays of shape (n_seeds,)."""
+    """Per-seed (parallel, perpendicular) drift [m/s], arrays of shape (n_seeds,); a world
+    simulated once per process (the Gamma = 2 and 4 runs serve two tests, in one xdist group)."""
     v = np.array([drift_velocity(r.t_s, r.com_m, r.quat) for r in simulate(config)])
+    v.flags.writeable = False
     return v[:, 0], v[:, 1]
 
 
@@ -80,6 +85,7 @@ def test_symmetric_rod_has_no_drift_and_polar_rod_drifts_to_its_light_end(tie_br
     assert mp > 10 * sp and mp > 20 * abs(ms)
 
 
+@pytest.mark.xdist_group("drift_gamma_2_4")
 @pytest.mark.parametrize("gamma", [2.0, 4.0])
 def test_polar_rod_drifts_toward_light_end_with_zero_mean_sideways(gamma):
     par, perp = drifts(RunConfig(gamma=gamma, duration_s=6.0, seeds=SEEDS))
@@ -90,6 +96,7 @@ def test_polar_rod_drifts_toward_light_end_with_zero_mean_sideways(gamma):
     assert abs(mq) < max(3 * sq, 0.05 * m)
 
 
+@pytest.mark.xdist_group("drift_gamma_2_4")
 def test_drift_grows_with_gamma():
     lo, _ = drifts(RunConfig(gamma=2.0, duration_s=6.0, seeds=SEEDS))
     hi, _ = drifts(RunConfig(gamma=4.0, duration_s=6.0, seeds=SEEDS))
