@@ -8,6 +8,8 @@
 # line per module: killed / (mutants with tests) and the score.  With
 # MUTATION_OUT=DIR the surviving mutants of each module (their diffs) are kept in DIR/<module>.txt,
 # with the 'suspicious' ones (a worker that ended outside the tests: the one run by hand passed).
+# With MUTATION_SAMPLE=N only N mutants drawn at random (seed 0) from the module's are run, for a
+# module whose every mutant would take hours: the score is then given with its binomial error.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 declare -A TESTS=(
@@ -43,6 +45,33 @@ for module in "${modules[@]}"; do
     printf 'pytest_add_cli_args_test_selection = [%s]\n' "$(printf '"%s",' $tests | sed 's/,$//')"
     echo 'also_copy = ["reduced2d", "bouncing3d", "calibration", "rods_common", "reproduction", "tests"]'
   } >> "$work/pyproject.toml"
+  if [ -n "${MUTATION_SAMPLE:-}" ]; then
+    (cd "$work" && { mutmut run "no.such.mutant" > mutmut.log 2>&1 || true
+      names=$(python - "$module" "$MUTATION_SAMPLE" <<'PY'
+import json, random, sys
+keys = sorted(json.load(open(f"mutants/{sys.argv[1]}.meta"))["exit_code_by_key"])
+print(" ".join(random.Random(0).sample(keys, min(int(sys.argv[2]), len(keys)))))
+PY
+)
+      echo "$names" | tr ' ' '\n' > sample.txt
+      mutmut run $names >> mutmut.log 2>&1 || true
+      mutmut results --all true > results.txt 2>/dev/null || true; })
+    python - "$work" "$module" <<'PY'
+import math, sys
+work, module = sys.argv[1:]
+sample = set(open(f"{work}/sample.txt").read().split())
+status = {}
+for line in open(f"{work}/results.txt"):
+    name, _, state = line.strip().partition(": ")
+    if name in sample:
+        status[name] = state
+count = {s: list(status.values()).count(s) for s in set(status.values())}
+tested = len(sample) - count.get("no tests", 0) - count.get("skipped", 0)
+p = count.get("killed", 0) / max(tested, 1)
+print(f"{module}: {count.get('killed', 0)} / {tested} killed = {100 * p:.1f} +- "
+      f"{100 * math.sqrt(p * (1 - p) / max(tested, 1)):.1f} % in a random sample of {len(sample)} mutants ({count})")
+PY
+  else
   (cd "$work" && mutmut run > mutmut.log 2>&1 && mutmut export-cicd-stats > /dev/null 2>&1) || true
   python - "$work/mutants/mutmut-cicd-stats.json" "$module" <<'PY'
 import json, sys
@@ -55,6 +84,7 @@ print(f"{sys.argv[2]}: {s['killed']} / {tested} killed = {100 * s['killed'] / ma
       f" (survived {s['survived']}, timeout {s['timeout']}, suspicious {s['suspicious']}"
       f" (the worker ended outside the tests), segfault {s['segfault']}, no tests {s['no_tests']})")
 PY
+  fi
   if [ -n "${MUTATION_OUT:-}" ]; then
     mkdir -p "$MUTATION_OUT"
     (cd "$work" && for m in $(mutmut results 2>/dev/null | awk -F: '/: (survived|suspicious)/ {print $1}'); do
