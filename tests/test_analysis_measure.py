@@ -190,3 +190,140 @@ def test_the_combined_angle_peak_is_the_peak_of_the_averaged_pdf():
     out = combine(seeds)
     assert out["velocity_orientation_peak"] == {"value": 0.0, "error": 0.25}   # not the mean peak, -1/6
     assert out["curves"]["angle"]["pdf"] == pytest.approx([1.0 / 3, 1.5 / 3, 0.5 / 3])
+
+
+def _swirling(frames, rng, n=150, radius=12.0, interval=0.1):
+    """Rods on circles about the centre (one swirl, a tenth of the rods against it) with noisy
+    headings and a jitter of their centres."""
+    r = (radius - 1.5) * np.sqrt(rng.uniform(0.02, 1.0, n))
+    turn = np.where(rng.random(n) < 0.1, -1.0, 1.0)
+    phi = rng.uniform(0, 2 * np.pi, n)[None] + 0.3 * interval * np.arange(frames)[:, None] * turn
+    pos = np.stack([r * np.cos(phi), r * np.sin(phi)], axis=-1) + rng.normal(0, 0.05, (frames, n, 2))
+    theta = phi + np.pi / 2 + rng.normal(0, 0.3, (frames, n))
+    return pos, theta
+
+
+def _velocity_scalars_by_hand(pos, theta, radius, lag, interval, short_lag, box=2.0, blocks=5):
+    """measure()'s velocity scalars written out from the single analyses: displacements over
+    ``lag`` frames from every max(1, lag // 10)-th frame, block errors over the velocity blocks,
+    the shuffled nulls from SHUFFLES permutations of a seed-0 stream."""
+    from reduced2d.analysis import VelocityOrientationAngle
+    from reduced2d.analysis.correlation import contact_decay_length, decay_length, pair_sums
+    from reduced2d.analysis.measure import MAX_SHORT_STARTS, SHORT_CORRELATION_RANGE, SHUFFLES, block_error
+    from reduced2d.analysis.velocity import BoxVelocityField, displacement_velocities
+    frames = len(pos)
+    starts = np.arange(0, frames - lag, max(1, lag // 10))
+    d = displacement_velocities(pos, lag, interval, theta)
+    p, v, t = d.positions[starts], d.velocities[starts], d.theta[starts]
+    short_starts = np.unique(np.linspace(0, frames - short_lag - 1, MAX_SHORT_STARTS).astype(int))
+    s = displacement_velocities(pos, short_lag, interval, theta)
+    sp, sv = s.positions[short_starts], s.velocities[short_starts]
+    edges = np.arange(0.0, 31.0)
+    centres = edges[:-1] + 0.5
+
+    def coherence(i, vel=None):
+        return box_coherence(p[i], v[i] if vel is None else vel, radius, box)
+
+    def mean_cos(i, vel=None):
+        return VelocityOrientationAngle(box).compute(p[i], v[i] if vel is None else vel, t[i], radius).mean_cos
+
+    def null(stat, i):
+        rng = np.random.default_rng(0)
+        return np.mean([stat(i, np.take_along_axis(v[i], np.argsort(rng.random(v[i].shape[:2]), axis=1)[..., None],
+                                                   axis=1)) for _ in range(SHUFFLES)])
+
+    def c_of(pp, vv, e):
+        dot, mag, _ = pair_sums(pp, vv, e)
+        return dot / mag
+
+    def enstrophy(i):
+        field = BoxVelocityField(box).compute(p[i], v[i], radius)
+        return field.enstrophy * box ** 2 / np.nanmean(np.sum(field.velocity ** 2, axis=-1))
+
+    short_edges = edges[edges <= SHORT_CORRELATION_RANGE]
+    stats = {
+        "swirl_coherence": coherence,
+        "swirl_null": lambda i: null(coherence, i),
+        "swirl_excess": lambda i: coherence(i) - null(coherence, i),
+        "velocity_orientation_mean_cos": mean_cos,
+        "velocity_orientation_null": lambda i: null(mean_cos, i),
+        "velocity_orientation_excess": lambda i: mean_cos(i) - null(mean_cos, i),
+        "swirl_enstrophy": enstrophy,
+        "contact_decay_length": lambda i: contact_decay_length(centres, c_of(p[i], v[i], edges)),
+    }
+    every = np.arange(len(starts))
+    vblocks = velocity_blocks(frames, lag, starts, blocks)
+    out = {k: (f(every), block_error([f(b) for b in vblocks])) for k, f in stats.items()}
+    sblocks = velocity_blocks(frames, short_lag, short_starts, blocks)
+    short = lambda i: contact_decay_length(centres[:short_edges.size - 1], c_of(sp[i], sv[i], short_edges))
+    out["contact_decay_length_short"] = (short(np.arange(len(short_starts))), block_error([short(b) for b in sblocks]))
+    out["decay_length"] = (decay_length(centres, c_of(p, v, edges)), None)
+    out["mean_speed"] = (np.hypot(v[..., 0], v[..., 1]).mean(), None)
+    field = BoxVelocityField(box).compute(p[-1:], v[-1:], radius)
+    curves = {"C": c_of(p, v, edges), "C_short": c_of(sp, sv, short_edges),
+              "field": (field.velocity[0], field.vorticity[0])}
+    return out, curves
+
+
+@pytest.mark.parametrize("lag, short_tau", [(5, 0.2), (24, 0.32)])
+def test_every_velocity_scalar_of_the_measure_is_that_of_the_single_analyses(lag, short_tau):
+    """The swirl, alignment, null and correlation scalars with their block errors, C(r) at both
+    lags and the box field, against the analyses called one by one (lag 24: every second start)."""
+    pos, theta = _swirling(130, np.random.default_rng(11))
+    times = 0.1 * np.arange(130)
+    out = measure(pos, theta, times, 12.0, 2.0, from_time=0.0, tau=0.1 * lag, short_tau=short_tau)
+    short_lag = int(round(short_tau / 0.1))
+    assert out["window"]["tau"] == pytest.approx(0.1 * lag) and out["window"]["short_tau"] == pytest.approx(0.1 * short_lag)
+    want, curves = _velocity_scalars_by_hand(pos, theta, 12.0, lag, 0.1, short_lag)
+    for name, (value, error) in want.items():
+        assert np.isfinite(value), name
+        assert out[name]["value"] == pytest.approx(value, rel=1e-9, abs=1e-12), name
+        if error is not None:
+            assert np.isfinite(error) and out[name]["error"] == pytest.approx(error, rel=1e-9, abs=1e-12), name
+    assert out["swirl_null"]["error"] > 0          # each block has its own null
+    np.testing.assert_allclose(np.array(out["curves"]["C"]["C"], float), curves["C"], rtol=1e-12)
+    assert len(out["curves"]["C_short"]["C"]) == len(curves["C_short"]) == 15
+    np.testing.assert_allclose(np.array(out["curves"]["C_short"]["C"], float), curves["C_short"], rtol=1e-12)
+    for got, want_field in zip((out["curves"]["field"]["velocity"], out["curves"]["field"]["vorticity"]),
+                               curves["field"]):
+        np.testing.assert_allclose(np.array(got, float), want_field, rtol=1e-12)     # None (no box) as nan
+
+
+def test_the_default_lag_is_a_quarter_of_the_window_or_the_paper_s_5_s():
+    from reduced2d.window import PAPER_TAU_T0, analysis_window
+    pos, theta = _swirling(80, np.random.default_rng(12), n=40)
+    times = 0.1 * np.arange(80)
+    for start in (0.0, 2.0):                       # a quarter of 7.9 and of 5.9 t0 (the window from 2.0 on)
+        out = measure(pos, theta, times, 12.0, 2.0, from_time=start, halves=False)
+        _, lag, interval = analysis_window(times, start, 0.25 * (times[-1] - times[times >= start - 1e-9][0]))
+        assert out["window"]["tau"] == pytest.approx(lag * interval) and out["window"]["from_time"] == pytest.approx(start)
+    assert measure(pos, theta, times, 12.0, 2.0, from_time=2.0, halves=False)["window"]["tau"] == pytest.approx(1.5)
+    slow = 20.0 * np.arange(80)                     # a quarter of 1580 t0 is beyond the paper's 5 s
+    out = measure(pos, theta, slow, 12.0, 2.0, from_time=0.0, halves=False)
+    _, lag, interval = analysis_window(slow, 0.0, PAPER_TAU_T0)
+    assert out["window"]["tau"] == pytest.approx(lag * interval) and lag * interval < 0.25 * 1580
+
+
+def test_errors_need_two_frames_per_block_and_the_short_lag_stays_inside_the_window():
+    from reduced2d.analysis.gathering import bulk_areas, flatness_of
+    pos, theta = _swirling(10, np.random.default_rng(13), n=40)
+    ten = measure(pos, theta, np.arange(10.0), 12.0, 2.0, from_time=0.0, tau=2.0, short_tau=100.0, halves=False)
+    assert ten["Q"]["error"] is not None and ten["centre_population"]["error"] is not None   # 10 frames, 5 blocks
+    assert ten["window"]["short_tau"] == pytest.approx(9.0)                                # the last frame
+    nine = measure(pos[:9], theta[:9], np.arange(9.0), 12.0, 2.0, from_time=0.0, tau=2.0, halves=False)
+    assert nine["Q"]["error"] is None and nine["flatness"]["error"] is None
+    assert nine["flatness"]["value"] == pytest.approx(flatness_of(bulk_areas(pos[:9], theta[:9], 12.0, 2.0)))
+    r = np.hypot(pos[..., 0], pos[..., 1])
+    assert ten["centre_population"]["value"] == pytest.approx(np.mean(np.sum(r < 6.0, axis=1)))
+
+
+def test_a_slow_pair_far_apart_has_its_correlation():
+    """Two rods 29 d apart drifting side by side at 0.01 d/t0: C = 1 in their bin, however small
+    the product of their speeds (only bins without pairs are nan)."""
+    frames = 12
+    pos = np.zeros((frames, 2, 2))
+    pos[:, 0, 0], pos[:, 1, 0] = -14.6, 14.6
+    pos[:, :, 1] = 0.01 * np.arange(frames)[:, None]
+    out = measure(pos, np.zeros((frames, 2)), np.arange(float(frames)), 16.0, 2.0, from_time=0.0, tau=2.0)
+    c = np.array(out["curves"]["C"]["C"], float)
+    assert c[29] == pytest.approx(1.0) and np.isnan(np.delete(c, 29)).all()
