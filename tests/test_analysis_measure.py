@@ -327,3 +327,59 @@ def test_a_slow_pair_far_apart_has_its_correlation():
     out = measure(pos, np.zeros((frames, 2)), np.arange(float(frames)), 16.0, 2.0, from_time=0.0, tau=2.0)
     c = np.array(out["curves"]["C"]["C"], float)
     assert c[29] == pytest.approx(1.0) and np.isnan(np.delete(c, 29)).all()
+
+
+def test_block_error_value_and_error_and_halves_at_their_edges():
+    from reduced2d.analysis.measure import block_error, value_and_error
+    assert block_error([1, 2, 3]) == pytest.approx(1 / math.sqrt(3))
+    assert block_error([1.0, 2.0]) == pytest.approx(0.5)                      # two blocks are enough
+    for few in ([], [1.0], None, [1.0, None], [1.0, np.nan, 2.0], [1.0, np.inf]):
+        assert math.isnan(block_error(few)), few
+    out = value_and_error(lambda i: float(np.sum(i)), np.arange(4), [np.arange(2), np.arange(2, 4)])
+    assert out == {"value": 6.0, "error": pytest.approx(np.std([1.0, 5.0], ddof=1) / math.sqrt(2))}
+    # |difference| exactly twice the combined error (0.3, 0.4: 0.5) does not differ; 2.4 of it does
+    assert not halves_differ([{"value": 0.0, "error": 0.3}, {"value": 1.0, "error": 0.4}])
+    assert halves_differ([{"value": 0.0, "error": 0.3}, {"value": 1.2, "error": 0.4}])
+
+
+def test_every_frame_scalar_of_the_measure_is_that_of_the_single_analyses():
+    """Q, Q of the bulk, the wall fraction, the centre population (with the larger of block and
+    autocorrelation errors), rho at wall and centre, the escape rate and gather time, the
+    flatness per block and the fluctuation slope, against the analyses called one by one."""
+    from reduced2d.analysis import NumberFluctuations
+    from reduced2d.analysis.gathering import (bulk_areas, escape_rate, flatness_of, gather_time_and_error,
+                                              in_centre)
+    from reduced2d.analysis.measure import block_error, series_mean_and_error
+    pos, theta = _swirling(130, np.random.default_rng(14))
+    pos[:, :40] *= np.minimum(np.linspace(0.3, 3.0, 130), 1.15)[:, None, None]   # 40 rods go to the wall
+    radius, aspect, times = 12.0, 2.0, 0.1 * np.arange(130)
+    out = measure(pos, theta, times, radius, aspect, from_time=0.0, tau=0.5, halves=False)
+    blocks = np.array_split(np.arange(130), 5)
+    wall = WallFraction().compute(pos, theta, radius, aspect)
+    centre = in_centre(pos, radius)
+    series = {"Q": NearestNeighbourOrder().compute(pos, theta).per_frame,
+              "Q_bulk": NearestNeighbourOrder().compute(pos, theta, inside=radius - 2 * aspect).per_frame,
+              "wall_fraction": wall.per_frame, "centre_population": centre.sum(axis=1).astype(float)}
+    for name, x in series.items():
+        want = series_mean_and_error(x, blocks)
+        assert out[name] == {"value": pytest.approx(want["value"]), "error": pytest.approx(want["error"])}, name
+    box = WallAggregation().compute(pos, theta, radius, aspect, blocks=blocks)
+    assert (out["rho_wall"]["value"], out["rho_centre"]["value"]) == pytest.approx((box.rho_wall, box.rho_centre))
+    rate, rates = escape_rate(wall.at_wall, centre, 0.1, blocks)
+    assert out["escape_rate"] == {"value": pytest.approx(rate), "error": pytest.approx(block_error(rates))}
+    wf = series_mean_and_error(wall.per_frame, blocks)
+    gather = gather_time_and_error(times, wall.per_frame, wf["value"], wf["error"])
+    assert out["gather_time"] == {"value": pytest.approx(gather["value"]), "error": pytest.approx(gather["error"])}
+    areas = [bulk_areas(pos[b], theta[b], radius, aspect) for b in blocks]
+    assert out["flatness"] == {"value": pytest.approx(flatness_of(np.sum(areas, axis=0))),
+                               "error": pytest.approx(block_error([flatness_of(a) for a in areas]))}
+    fluct = NumberFluctuations()
+    fluct.compute(pos, radius)
+    assert out["fluctuation_slope"] == {"value": pytest.approx(fluct.slope), "error": pytest.approx(fluct.slope_error)}
+    assert all(np.isfinite(out[k]["error"]) for k in ("escape_rate", "gather_time", "flatness", "fluctuation_slope"))
+    from reduced2d.analysis import VelocityOrientationAngle
+    from reduced2d.analysis.velocity import displacement_velocities
+    d = displacement_velocities(pos, 5, 0.1, theta)
+    edges = VelocityOrientationAngle(2.0).compute(d.positions[:125], d.velocities[:125], d.theta[:125], radius).edges
+    assert out["velocity_orientation_peak"]["error"] == pytest.approx(0.5 * (edges[1] - edges[0]))
+    assert out["schema"] == 3
