@@ -121,6 +121,39 @@ def test_synthetic_round_trip_recovers_F_V_gamma_within_errors():
     assert max(m["ks"] for m in row["misfit"]) < 0.02
 
 
+ROW_ENTRIES = {"n_seeds", "locked_seeds", "dropped_seeds", "seed_drifts", "drift", "drift_err", "diffusivity",
+               "diffusivity_err", "rotational_diffusion", "rotational_diffusion_err", "chi2", "dof", "axial_taus",
+               "heading_chi2", "perpendicular_chi2", "sideways_rule", "aspect_ratio", "at_bound", "misfit",
+               "statistics"}
+CHANNELS = ("drive_mean", "drive_variance", "friction", "noise_time", "perpendicular_variance",
+            "friction_perpendicular", "torque_variance", "friction_rotational", "heading_jump_rate")
+
+
+def test_a_row_holds_its_entries_and_the_drift_and_diffusivity_of_its_channels():
+    """Every entry of a calibration row, the long-time drift F / gamma and diffusivity
+    V tau_xi / (2 gamma^2) of its channels, the statistics at the row's taus, no error at a bound."""
+    row = _round_trip()
+    assert set(row) == ROW_ENTRIES | set(CHANNELS) | {c + "_err" for c in CHANNELS}
+    F, V, g, tx = (row[k] for k in CHANNELS[:4])
+    assert row["drift"] == pytest.approx(F / g, rel=1e-12)
+    assert row["diffusivity"] == pytest.approx(V * tx / (2 * g ** 2), rel=1e-12)
+    assert row["aspect_ratio"] == 2.0 and row["dropped_seeds"] == [] and row["locked_seeds"] == 0
+    assert row["statistics"]["tau"] == pytest.approx(list(TAUS), rel=1e-9)
+    assert set(row["statistics"]) == {"tau"} | {k + e for k in ("mean_par", "sd_par", "msd_turn", "var_perp",
+                                                                 "var_side") for e in ("", "_se")}
+    assert row["at_bound"] and all(row[name + "_err"] is None for name in row["at_bound"])
+    assert all(row[c + "_err"] > 0 for c in ("drive_mean", "drive_variance", "friction"))
+    assert 0 < row["drift_err"] < row["drift"] and 0 < row["diffusivity_err"] < row["diffusivity"]
+
+
+def test_a_slow_diffusing_rod_is_not_phase_locked():
+    """Locked means no drift AND no motion: slow rods (drifts below 0.043 d/t0) whose rms speed
+    (above 0.096) is above the threshold (0.05 A w = 0.07 here) stay in the fit."""
+    tr = free_tracks(0.02, 0.05, TRUE["friction"], 0.6, n_rods=16, n_samples=400, seed=5)
+    row = fit.fit_gamma(tr, fit.FitSettings(taus=TAUS[:4], n_boot=5), plate_speed=1.4)
+    assert row["locked_seeds"] == 0 and "excluded" not in row
+
+
 def test_a_wrong_fixed_friction_is_seen_in_chi2():
     tr = free_tracks(TRUE["drive_mean"], TRUE["drive_variance"], TRUE["friction"], 0.6)
     right = _round_trip()
