@@ -124,3 +124,68 @@ def test_a_gamma_whose_seeds_are_mostly_locked_is_excluded_and_a_minority_is_dro
     assert "excluded" not in half and half["dropped_seeds"] == [0] and half["n_seeds"] == 2
     assert fit.fit_gamma(_tracks([0.01, 1.0]), s, plate_speed=None)["locked_seeds"] == 0
     assert fit.fit_gamma(_tracks([0.01, 1.0]), s, plate_speed=0.1)["locked_seeds"] == 0  # 0.01 >= 0.005
+
+
+NOISE_TAUS = np.array([0.2, 0.5, 1.0, 2.0, 4.0, 8.0, 16.0])
+DRIVE = {"drive_mean": 0.06, "drive_variance": 0.02, "friction": 1.0, "noise_time": 0.6}
+
+
+def _heading_curves(vt, gr, aspect):
+    """msd_turn (T,) of torque variance vt and rotational friction gr at NOISE_TAUS."""
+    return vt * model.unit_heading_variance(gr, 0.6, NOISE_TAUS, aspect)
+
+
+@pytest.mark.parametrize("aspect", [2.0, 4.0])
+def test_the_noise_terms_of_exact_model_curves_are_recovered(aspect):
+    """Heading and sideways curves made by the model (a rod that turns slowly: the sideways-path
+    rule) give back their torque variance, rotational friction, perpendicular variance and
+    friction with chi2 ~ 0; the taus below turn_tau_min are left out of the heading fit."""
+    vt, gr, vp, gp = 2e-5, 0.05 * model.model_params(0, 0, 1, 0.6, aspect_ratio=aspect).inertia, 0.004, 0.3
+    heading = {"torque_variance": vt, "friction_rotational": gr, "heading_jump_rate": 0.0}
+    msd = _heading_curves(vt, gr, aspect)
+    msd[0] *= 5.0                                    # below turn_tau_min: must not count
+    side = (vp + fit.turning_variance({**DRIVE, **heading})) * model.unit_perpendicular_variance(gp, 0.6, NOISE_TAUS)
+    stat = {"msd_turn": msd, "var_side": side, "var_perp": np.full(NOISE_TAUS.size, np.nan)}
+    se = {k: 0.01 * np.abs(v) for k, v in stat.items()}
+    settings = fit.FitSettings(taus=tuple(NOISE_TAUS), turn_tau_min=0.5, perp_tau_max=NOISE_TAUS[-1],
+                               aspect_ratio=aspect)
+    out = fit.fit_noise_terms(NOISE_TAUS, stat, se, DRIVE, settings)
+    assert out["rolling"] is True
+    assert out["torque_variance"] == pytest.approx(vt, rel=1e-3) and out["friction_rotational"] == pytest.approx(gr, rel=1e-3)
+    assert out["perpendicular_variance"] == pytest.approx(vp, rel=1e-3) and out["friction_perpendicular"] == pytest.approx(gp, rel=1e-3)
+    assert out["heading_chi2"] < 1e-3 and out["perpendicular_chi2"] < 1e-3 and out["heading_jump_rate"] == 0.0
+
+
+def test_the_heading_fit_falls_back_on_the_two_longest_taus_and_keeps_the_jump_rate():
+    gr = 0.05 * model.model_params(0, 0, 1, 0.6).inertia
+    msd = _heading_curves(2e-4, gr, 2.0)
+    msd[:-2] *= 3.0                                  # all below turn_tau_min but the last two
+    stat = {"msd_turn": msd, "var_side": msd, "var_perp": np.full(NOISE_TAUS.size, np.nan),
+            "jump_rate": np.array([0.0])}
+    se = {k: 0.01 * np.abs(v) for k, v in stat.items()}
+    settings = fit.FitSettings(taus=tuple(NOISE_TAUS), turn_tau_min=100.0)
+    out = fit.fit_noise_terms(NOISE_TAUS, stat, se, DRIVE, settings)
+    direct = fit.fit_heading(NOISE_TAUS[-2:], msd[-2:], se["msd_turn"][-2:], 0.6, 2.0)
+    assert (out["torque_variance"], out["friction_rotational"]) == pytest.approx(direct[:2], rel=1e-9)
+    stat["jump_rate"] = np.array([0.02])
+    assert fit.fit_noise_terms(NOISE_TAUS, stat, se, DRIVE, settings)["heading_jump_rate"] == 0.02
+
+
+def test_a_tumbler_s_perpendicular_variance_is_the_weighted_linear_fit_at_gamma():
+    """rolling=False: the friction across the axis is gamma and the perpendicular variance the
+    least-squares slope over the short taus where the axis has hardly turned (the first always),
+    weights 1 / floored se^2."""
+    stat = {"msd_turn": np.array([0.01, 0.05, 0.08, 0.2, 0.5, 1.0, 2.0]),
+            "var_side": np.ones(7), "var_perp": np.array([0.001, 0.004, 0.006, 0.02, 0.05, 0.1, 0.3])}
+    se = {"msd_turn": 0.1 * stat["msd_turn"], "var_side": np.ones(7),
+          "var_perp": np.array([1e-4, 8e-4, 1e-3, 1e-3, 1e-3, 1e-3, 1e-3])}
+    settings = fit.FitSettings(taus=tuple(NOISE_TAUS), perp_tau_max=1.0)
+    drive = {**DRIVE, "friction": 1.5, "noise_time": 0.8}
+    out = fit.fit_noise_terms(NOISE_TAUS, stat, se, drive, settings, rolling=False)
+    used = np.array([True, True, True, False, False, False, False])     # tau <= 1, <dphi^2> <= 0.1
+    u = model.unit_perpendicular_variance(1.5, 0.8, NOISE_TAUS[used])
+    y, w = stat["var_perp"][used], 1 / se["var_perp"][used] ** 2
+    vp = np.sum(w * u * y) / np.sum(w * u * u)
+    assert out["rolling"] is False and out["friction_perpendicular"] == 1.5
+    assert out["perpendicular_variance"] == pytest.approx(vp, rel=1e-12)
+    assert out["perpendicular_chi2"] == pytest.approx(np.sum(w * (vp * u - y) ** 2), rel=1e-12)
