@@ -1,6 +1,7 @@
 """The 2D free rod's exact statistics against its own simulation, and the synthetic round
 trip: tracks made by reduced2d's kernel with known F, V, gamma are fitted back."""
 import functools
+import math
 
 import numpy as np
 import pytest
@@ -408,3 +409,39 @@ def test_a_jumping_rod_s_jump_rate_and_torque_variance_are_recovered_within_erro
     row, _, true = _jumping_row()
     for k in ("heading_jump_rate", "torque_variance"):
         assert abs(row[k] - true[k]) < 3 * row[k + "_err"], (k, row[k], true[k], row[k + "_err"])
+
+
+def test_the_misfit_rows_hold_both_models_sds_and_distances_channel_by_channel():
+    """misfit() at each tau against the pieces written out: the pooled displacements of the
+    tracks (the sideways path across the axis, the heading change) and the model's sd and CDF
+    of each channel; a channel that does not move has its sd and nan distances."""
+    from reduced2d.experiments import single
+    tr = free_tracks(0.06, 0.02, 1.0, 0.6, n_rods=32, n_samples=200, perpendicular_variance=0.004,
+                     torque_variance=2e-4)
+    params = {"drive_mean": 0.06, "drive_variance": 0.02, "friction": 1.0, "noise_time": 0.6,
+              "perpendicular_variance": 0.004, "torque_variance": 2e-4}
+    taus = np.array(TAUS[:3])
+    lags = tr.lags(taus)
+    rows = fit.misfit(tr, lags, taus, params, aspect_ratio=3.0)
+    p = fit.row_params(params, 3.0)
+    mean2, sd2 = model.axial_mean_sd(p, taus)
+    assert len(rows) == 3
+    for row, lag, tau, m2, s2 in zip(rows, lags, taus, mean2, sd2):
+        assert set(row) == {"tau", "mean_3d", "mean_2d", "sd_3d", "sd_2d", "ks", "wasserstein", "wasserstein_rel",
+                            "perpendicular", "heading"}
+        x = np.sort(targets.pooled(tr, lag, "parallel"))
+        assert (row["tau"], row["mean_3d"], row["sd_3d"]) == pytest.approx((tau, x.mean(), x.std()), rel=1e-12)
+        assert (row["mean_2d"], row["sd_2d"]) == pytest.approx((m2, s2), rel=1e-12)
+        assert row["wasserstein_rel"] == pytest.approx(row["wasserstein"] / x.std(), rel=1e-12)
+        for ch, y, var in (("perpendicular", targets.pooled_sideways(tr, lag), single.stationary_perpendicular_variance),
+                           ("heading", targets.pooled(tr, lag, "heading"), single.stationary_heading_variance)):
+            y = np.sort(y)
+            sd3 = y.std()
+            w = fit._wasserstein(y, lambda g, ch=ch: model.channel_cdf(p, ch, tau, g), min(y[0], -8 * sd3),
+                                 max(y[-1], 8 * sd3))
+            assert row[ch] == {"sd_3d": pytest.approx(sd3, rel=1e-12),
+                               "sd_2d": pytest.approx(np.sqrt(var(p, [tau])[0]), rel=1e-12),
+                               "wasserstein": pytest.approx(w, rel=1e-9), "wasserstein_rel": pytest.approx(w / sd3, rel=1e-9)}, ch
+    still = free_tracks(0.06, 0.02, 1.0, 0.6, n_rods=32, n_samples=200)     # no torque: the heading never turns
+    heading = fit.misfit(still, still.lags(taus[:1]), taus[:1], params, aspect_ratio=3.0)[0]["heading"]
+    assert heading["sd_3d"] == 0.0 and all(math.isnan(heading[k]) for k in ("sd_2d", "wasserstein", "wasserstein_rel"))
