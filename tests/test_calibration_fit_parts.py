@@ -1,6 +1,8 @@
 """The parts of calibration.fit on exact inputs: the settings' checks, the fit's
 parametrisation, the error floor, the search bounds, the linear-given-rate fit, the
 long-tau rotational diffusion, the distance to a CDF and the phase-locking rule."""
+import math
+
 import numpy as np
 import pytest
 
@@ -13,7 +15,7 @@ def settings(**kw):
 
 def test_settings_refuse_each_bad_value_by_name_and_accept_their_limits():
     for kw, name in (({"free": ("drive_mean",)}, "free"), ({"free": ("drive_mean", "drive_variance", "F")}, "free"),
-                     ({"friction": 9e-4}, "friction"), ({"friction": 1.1e3}, "friction"),
+                     ({"friction": 9e-4}, "friction"), ({"friction": 1.1e3}, "friction"), ({"friction": 1000.5}, "friction"),
                      ({"noise_time": 0.049}, "noise_time"), ({"noise_time": 20.5}, "noise_time"),
                      ({"n_boot": 1}, "n_boot"), ({"locked_speed": 1.0}, "locked_speed"),
                      ({"locked_speed": -0.1}, "locked_speed")):
@@ -189,3 +191,51 @@ def test_a_tumbler_s_perpendicular_variance_is_the_weighted_linear_fit_at_gamma(
     assert out["rolling"] is False and out["friction_perpendicular"] == 1.5
     assert out["perpendicular_variance"] == pytest.approx(vp, rel=1e-12)
     assert out["perpendicular_chi2"] == pytest.approx(np.sum(w * (vp * u - y) ** 2), rel=1e-12)
+
+
+def _axial_stat(F, V, g, tx, taus, wobble=0.0):
+    mean, sd = model.axial_mean_sd(model.model_params(F, V, g, tx), taus)
+    bump = 1 + wobble * np.cos(np.arange(taus.size))
+    stat = {"mean_par": mean * bump, "sd_par": sd / bump}
+    return stat, {k: 0.02 * v for k, v in stat.items()}
+
+
+def test_the_axial_chi2_is_the_sum_of_squared_residuals_at_the_optimum():
+    taus = NOISE_TAUS[:5]
+    stat, se = _axial_stat(0.06, 0.02, 1.0, 0.6, taus, wobble=0.05)
+    s = fit.FitSettings(taus=tuple(taus))
+    params, chi2, theta = fit.fit_axial(taus, stat, se, s)
+    assert chi2 == pytest.approx(np.sum(fit._residuals(theta, taus, stat, se, s) ** 2), rel=1e-12)
+    assert chi2 > 1.0                               # the wobble is seen
+
+
+def test_a_free_noise_time_at_a_fixed_friction_is_searched_in_its_own_bounds():
+    """free = (F, V, noise_time): the third parameter is the noise time, bounded to [0.05, 20] t0."""
+    taus = NOISE_TAUS[:5]
+    stat, se = _axial_stat(0.06, 0.02, 2.0, 1.5, taus)
+    s = fit.FitSettings(taus=tuple(taus), free=("drive_mean", "drive_variance", "noise_time"), friction=2.0)
+    params, chi2, _ = fit.fit_axial(taus, stat, se, s)
+    assert params["friction"] == 2.0 and params["noise_time"] == pytest.approx(1.5, rel=1e-4) and chi2 < 1e-6
+
+
+def _stationary_velocity_variance(V, g, tx):
+    """Variance of v at a random time, dv/dt = f - g v, f ~ N(0, V) held for tx: at the block
+    edges Var(v_n) = V a^2 / (1 - e^2) (a = (1 - e) / g, e = exp(-g tx)), and s into a block
+    exp(-2 g s) Var(v_n) + V ((1 - exp(-g s)) / g)^2, averaged over s in [0, tx]."""
+    from scipy.integrate import quad
+    e = math.exp(-g * tx)
+    edge = V * ((1 - e) / g) ** 2 / (1 - e * e)
+    return quad(lambda s: math.exp(-2 * g * s) * edge + V * ((1 - math.exp(-g * s)) / g) ** 2, 0, tx)[0] / tx
+
+
+def test_the_turning_variance_in_its_limits():
+    """Without axial noise: u^2 V_t / gamma_r^2 (the drift u = F / gamma turned by the torque
+    noise, white on its scale); without torque noise: the jumps' rate <v_par^2> / 2 / tau_xi,
+    <v_par^2> = u^2 + the stationary variance of the axial velocity."""
+    inertia = model.model_params(0, 0, 1, 0.8).inertia
+    base = {"drive_mean": 0.09, "friction": 1.5, "noise_time": 0.8, "friction_rotational": 0.3 * inertia}
+    u = 0.09 / 1.5
+    quiet = fit.turning_variance({**base, "drive_variance": 0.0, "torque_variance": 2e-4})
+    assert quiet == pytest.approx(u ** 2 * 2e-4 / (0.3 * inertia) ** 2, rel=1e-9)
+    jumps = fit.turning_variance({**base, "drive_variance": 0.03, "torque_variance": 0.0, "heading_jump_rate": 0.2})
+    assert jumps == pytest.approx(0.2 * (u ** 2 + _stationary_velocity_variance(0.03, 1.5, 0.8)) / 2 / 0.8, rel=1e-6)
