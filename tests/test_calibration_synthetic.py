@@ -445,3 +445,17 @@ def test_the_misfit_rows_hold_both_models_sds_and_distances_channel_by_channel()
     still = free_tracks(0.06, 0.02, 1.0, 0.6, n_rods=32, n_samples=200)     # no torque: the heading never turns
     heading = fit.misfit(still, still.lags(taus[:1]), taus[:1], params, aspect_ratio=3.0)[0]["heading"]
     assert heading["sd_3d"] == 0.0 and all(math.isnan(heading[k]) for k in ("sd_2d", "wasserstein", "wasserstein_rel"))
+
+
+def test_the_drift_error_is_the_seed_spread_and_two_resamples_give_finite_errors():
+    """The bootstrap resamples seeds, so the error of the drift F / gamma is close to the spread
+    of the seeds' drifts over sqrt(seeds) (at gamma = 2.5, where F / gamma and F gamma differ);
+    the errors are sample standard deviations, finite from two resamples on."""
+    tr = free_tracks(0.1, 0.05, 2.5, 0.6, n_rods=48, n_samples=400, seed=3)
+    row = fit.fit_gamma(tr, fit.FitSettings(taus=TAUS[:5], n_boot=40))
+    spread = np.std(row["seed_drifts"], ddof=1) / math.sqrt(row["n_seeds"])
+    assert 0.6 * spread < row["drift_err"] < 1.6 * spread
+    two = fit.fit_gamma(tr, fit.FitSettings(taus=TAUS[:5], n_boot=2))
+    errors = [two[k + "_err"] for k in ("drive_mean", "drive_variance", "friction", "drift", "diffusivity",
+                                        "perpendicular_variance")]
+    assert all(np.isfinite(e) and e > 0 for e in errors), errors
