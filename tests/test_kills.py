@@ -3,6 +3,7 @@ rods-bounce sweep, rods-calibrate run and rods-reproduce: what was written still
 rerun ends with the results of a run left alone."""
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -114,10 +115,27 @@ def _claims(folder):
                 for c in json.load(f)]
 
 
+def _half_done(done, cut):
+    """A copy of the finished tiny plan folder ``done`` without every second one of its small
+    collective runs (their seeds' trajectories and measures), the claims, nulls and report:
+    a plan part way through its collective runs."""
+    shutil.copytree(done, cut)
+    small = [r["name"] for r in tiny_plan()["collective"]["runs"] if "large" not in r["roles"]]
+    for name in small[::2]:
+        for path in [cut / "collective" / f"{name}.json", *(cut / "collective").glob(f"{name}_seed*")]:
+            path.unlink()
+    for name in ("claims.json", "nulls.json", "report.md"):
+        (cut / name).unlink()
+    return len(small[::2])
+
+
 @pytest.mark.xdist_group("tiny_plan")
 def test_reproduction_killed_mid_plan_reruns_to_the_same_claims(tmp_path, plan_file, tiny_reproduction):
-    """Killed at random moments and run again, the tiny plan ends with the claims of the run that
-    was never interrupted (the session's, made in one process)."""
+    """Killed at random moments in its collective runs and run again, the tiny plan ends with the
+    claims of the run that was never interrupted (the session's, made in one process).  It
+    starts half done (from that run's folder; the 3D sweep and the calibration, and their kills,
+    are tested on their own above), so that the kills fall among the runs that remain."""
+    assert _half_done(tiny_reproduction[0], tmp_path / "cut") >= 10
     args = ["reproduction", "--plan", str(plan_file), "--workers", "2", "--no-progress", "--out"]
     rng = np.random.default_rng(3)
     kills = 0
