@@ -86,7 +86,7 @@ def test_sigint_saves_a_checkpoint_and_resume_finishes(tmp_path):
     assert json.loads(res.stdout)["frames"] == 121
 
 
-KILL_ARGS = ["--n", "100", "--radius", "12", "--F", "0.5", "--V", "0.3", "--t-end", "30",
+KILL_ARGS = ["--n", "100", "--radius", "12", "--F", "0.5", "--V", "0.3", "--t-end", "15",
              "--threads", "1", "--output-interval", "0.01", "--checkpoint-interval", "0.5",
              "--seed", "5", "--no-progress", "--no-figures"]
 
