@@ -433,6 +433,8 @@ def test_the_misfit_rows_hold_both_models_sds_and_distances_channel_by_channel()
         assert (row["tau"], row["mean_3d"], row["sd_3d"]) == pytest.approx((tau, x.mean(), x.std()), rel=1e-12)
         assert (row["mean_2d"], row["sd_2d"]) == pytest.approx((m2, s2), rel=1e-12)
         assert row["wasserstein_rel"] == pytest.approx(row["wasserstein"] / x.std(), rel=1e-12)
+        cdf, n = model.axial_cdf(p, tau, x), x.size          # Kolmogorov-Smirnov, both sides of each step
+        assert row["ks"] == pytest.approx(max(np.max(np.arange(1, n + 1) / n - cdf), np.max(cdf - np.arange(n) / n)))
         for ch, y, var in (("perpendicular", targets.pooled_sideways(tr, lag), single.stationary_perpendicular_variance),
                            ("heading", targets.pooled(tr, lag, "heading"), single.stationary_heading_variance)):
             y = np.sort(y)
