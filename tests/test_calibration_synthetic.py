@@ -132,8 +132,10 @@ CHANNELS = ("drive_mean", "drive_variance", "friction", "noise_time", "perpendic
 
 def test_a_row_holds_its_entries_and_the_drift_and_diffusivity_of_its_channels():
     """Every entry of a calibration row, the long-time drift F / gamma and diffusivity
-    V tau_xi / (2 gamma^2) of its channels, the statistics at the row's taus, no error at a bound."""
-    row = _round_trip()
+    V tau_xi / (2 gamma^2) of its channels, the statistics at the row's taus, no error at a bound
+    (a fit of its own, not the cached round trip, so that the row is made under this test)."""
+    row = fit.fit_gamma(free_tracks(TRUE["drive_mean"], TRUE["drive_variance"], TRUE["friction"], 0.6),
+                        fit.FitSettings(taus=TAUS, noise_time=0.6, n_boot=8))
     assert set(row) == ROW_ENTRIES | set(CHANNELS) | {c + "_err" for c in CHANNELS}
     F, V, g, tx = (row[k] for k in CHANNELS[:4])
     assert row["drift"] == pytest.approx(F / g, rel=1e-12)
