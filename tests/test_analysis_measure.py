@@ -265,16 +265,17 @@ def _velocity_scalars_by_hand(pos, theta, radius, lag, interval, short_lag, box=
     return out, curves
 
 
-@pytest.mark.parametrize("lag, short_tau", [(5, 0.2), (24, 0.32)])
-def test_every_velocity_scalar_of_the_measure_is_that_of_the_single_analyses(lag, short_tau):
+@pytest.mark.parametrize("lag, short_tau, box", [(5, 0.2, 2.0), (24, 0.32, 3.0)])
+def test_every_velocity_scalar_of_the_measure_is_that_of_the_single_analyses(lag, short_tau, box):
     """The swirl, alignment, null and correlation scalars with their block errors, C(r) at both
-    lags and the box field, against the analyses called one by one (lag 24: every second start)."""
+    lags and the box field, against the analyses called one by one (lag 24: every second start;
+    boxes of 2 and 3 d)."""
     pos, theta = _swirling(130, np.random.default_rng(11))
     times = 0.1 * np.arange(130)
-    out = measure(pos, theta, times, 12.0, 2.0, from_time=0.0, tau=0.1 * lag, short_tau=short_tau)
+    out = measure(pos, theta, times, 12.0, 2.0, from_time=0.0, tau=0.1 * lag, short_tau=short_tau, box=box)
     short_lag = int(round(short_tau / 0.1))
     assert out["window"]["tau"] == pytest.approx(0.1 * lag) and out["window"]["short_tau"] == pytest.approx(0.1 * short_lag)
-    want, curves = _velocity_scalars_by_hand(pos, theta, 12.0, lag, 0.1, short_lag)
+    want, curves = _velocity_scalars_by_hand(pos, theta, 12.0, lag, 0.1, short_lag, box=box)
     for name, (value, error) in want.items():
         assert np.isfinite(value), name
         assert out[name]["value"] == pytest.approx(value, rel=1e-9, abs=1e-12), name
@@ -383,3 +384,45 @@ def test_every_frame_scalar_of_the_measure_is_that_of_the_single_analyses():
     edges = VelocityOrientationAngle(2.0).compute(d.positions[:125], d.velocities[:125], d.theta[:125], radius).edges
     assert out["velocity_orientation_peak"]["error"] == pytest.approx(0.5 * (edges[1] - edges[0]))
     assert out["schema"] == 3
+
+
+@pytest.mark.parametrize("tau, short_tau", [(1.0, 0.3), (8.0, 5.0)])
+def test_the_halves_are_the_measure_of_each_half_of_the_window(tau, short_tau):
+    """Each half of the window measured on its own (from its first frame; the window's lag
+    where the half holds it, else half the half's span; short lag at most that), with the
+    run's blocks and boxes; its time to gather read on the whole run against the half's own
+    plateau and error."""
+    from reduced2d.analysis.gathering import gather_time_and_error
+    from reduced2d.analysis.measure import jsonable
+    pos, theta = _swirling(150, np.random.default_rng(15), n=80)
+    pos[:, :30] *= np.minimum(np.linspace(0.3, 3.0, 150), 1.15)[:, None, None]
+    times = 0.1 * np.arange(150)
+    out = measure(pos, theta, times, 12.0, 2.0, from_time=2.0, tau=tau, short_tau=short_tau, blocks=4, box=3.0)
+    keep = np.flatnonzero(times >= 2.0 - 1e-9)
+    wall = WallFraction().compute(pos, theta, 12.0, 2.0).per_frame
+    names = set()
+    for k, half in enumerate(np.array_split(keep, 2)):
+        t = times[half]
+        span = t[-1] - t[0]
+        part = measure(pos[half], theta[half], t, 12.0, 2.0, from_time=t[0], tau=tau if tau < span else 0.5 * span,
+                       short_tau=min(short_tau, 0.5 * span), blocks=4, box=3.0, halves=False)
+        part["gather_time"] = jsonable(gather_time_and_error(times, wall, part["wall_fraction"]["value"],
+                                                             part["wall_fraction"]["error"]))
+        names = {n for n, v in part.items() if isinstance(v, dict) and set(v) == {"value", "error"}}
+        for name in names:
+            assert out["halves"][name][k] == part[name], (name, k)
+    assert set(out["halves"]) == names and out["halves"]["gather_time"][1]["value"] is not None
+
+
+def test_small_containers_have_a_bulk_only_where_there_is_one():
+    """R - 2 A_r <= 0: no bulk order; at R - 2 A_r = 0.5 the rods inside r < 0.5 have it; a
+    short lag of one frame is kept."""
+    rng = np.random.default_rng(16)
+    pos = np.repeat(rng.uniform(-0.3, 0.3, (1, 6, 2)), 12, axis=0) + rng.normal(0, 0.01, (12, 6, 2))
+    theta = np.repeat(rng.uniform(-0.3, 0.3, (1, 6)), 12, axis=0)
+    times = 0.1 * np.arange(12)
+    assert measure(pos, theta, times, 4.0, 2.0, from_time=0.0, tau=0.3, halves=False)["Q_bulk"]["value"] is None
+    inside = measure(pos, theta, times, 4.5, 2.0, from_time=0.0, tau=0.3, short_tau=0.1, halves=False)
+    assert inside["Q_bulk"]["value"] == pytest.approx(
+        NearestNeighbourOrder().compute(pos, theta, inside=0.5).per_frame.mean())
+    assert inside["window"]["short_tau"] == pytest.approx(0.1)
