@@ -43,20 +43,21 @@ def simulate(model, state, dt, steps):
 
 
 def tiny_plan():
-    """The quick plan's runs, 8 times fewer rods in containers of the same density, for 60 t0,
-    two seeds each."""
+    """The quick plan's runs, 8 times fewer rods (32 in the large container) at the same density,
+    for 30 t0, two seeds each."""
     plan = quick()
     plan["name"] = "tiny"
     plan["single_rod"] = {"gammas": [2.0, 4.0], "seeds": 2, "duration_s": 6.0, "pdf_gamma": 2.0}
     plan["calibration"].update(source="fit", bootstrap=8, taus_s=[0.02, 0.05, 0.1, 0.2, 0.5, 1.0], gammas=[2.0, 4.0])
-    plan["collective"].update(t_end=60.0, min_from_time=10.0, output_interval=1.0, large_t_end=60.0,
-                              checkpoint_interval=20.0, seeds=[1, 2])
+    plan["collective"].update(t_end=30.0, min_from_time=10.0, output_interval=1.0, large_t_end=30.0,
+                              checkpoint_interval=10.0, seeds=[1, 2])
     for run in plan["collective"]["runs"]:
         run.pop("t_end", None)
         model = run["model"]
-        model["radius"] /= math.sqrt(8.0)
+        fewer = 32 if "large" in run["roles"] else 8
+        model["radius"] /= math.sqrt(fewer)
         if "n_rods" in model:
-            model["n_rods"] //= 8
+            model["n_rods"] //= fewer
     return plan
 
 

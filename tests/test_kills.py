@@ -75,7 +75,7 @@ def test_killed_3d_sweep_keeps_its_runs_and_resumes_to_the_same_runs(tmp_path):
 
 
 CALIBRATE = ["calibration", "run", "--out", "cal.json", "--aspect-ratios", "2,3", "--gammas", "2,3",
-             "--seeds", "3", "--duration", "3", "--taus", "0.05,0.1,0.2,0.5", "--bootstrap", "200",
+             "--seeds", "3", "--duration", "3", "--taus", "0.05,0.1,0.2,0.5", "--bootstrap", "50",
              "--workers", "2"]
 
 
@@ -94,7 +94,7 @@ def test_calibration_killed_mid_bootstrap_leaves_no_file_and_reruns_to_the_same_
     while time.time() < deadline and not all(_completed(p) == 6 for p in sweeps):
         assert proc.poll() is None, "the calibration ended before its sweeps were seen complete"
         time.sleep(0.1)
-    time.sleep(1.0)                                # into the fits (bootstraps of 200)
+    time.sleep(1.0)                                # into the fits (bootstraps of 50: about 5 s)
     assert proc.poll() is None, "the fits ended before the kill: test not exercised"
     _kill(proc)
     assert not (cut / "cal.json").exists()
@@ -131,24 +131,34 @@ def _half_done(done, cut):
 
 @pytest.mark.xdist_group("tiny_plan")
 def test_reproduction_killed_mid_plan_reruns_to_the_same_claims(tmp_path, plan_file, tiny_reproduction):
-    """Killed at random moments in its collective runs and run again, the tiny plan ends with the
-    claims of the run that was never interrupted (the session's, made in one process).  It
-    starts half done (from that run's folder; the 3D sweep and the calibration, and their kills,
-    are tested on their own above), so that the kills fall among the runs that remain."""
+    """Killed twice at random moments among its collective runs (within half a second after a
+    seed's measure) and run again, the tiny plan ends with the claims of the run that was never
+    interrupted (the session's, made in one process).  It starts half done (from that run's
+    folder; the 3D sweep and the calibration, and their kills, are tested on their own above),
+    so that the kills fall among the runs that remain."""
     assert _half_done(tiny_reproduction[0], tmp_path / "cut") >= 10
     args = ["reproduction", "--plan", str(plan_file), "--workers", "2", "--no-progress", "--out"]
     rng = np.random.default_rng(3)
     kills = 0
-    for _ in range(4):
+    for _ in range(2):
+        before = _measured(tmp_path / "cut")
         proc = _start([*args, "cut"], tmp_path)
-        time.sleep(rng.uniform(2.0, 7.0))
+        deadline = time.time() + 300               # each kill falls among the runs, however slow
+        while time.time() < deadline and _measured(tmp_path / "cut") == before and proc.poll() is None:
+            time.sleep(0.02)                       # the machine is at starting up
+        time.sleep(rng.uniform(0.0, 0.5))
         if proc.poll() is not None:
             break
         _kill(proc)
         kills += 1
-    assert kills >= 2, "the plan ended before two kills: test not exercised"
+    assert kills == 2, "the plan ended before two kills: test not exercised"
     _finish([*args, "cut"], tmp_path)
     assert _claims(tmp_path / "cut") == _claims(tiny_reproduction[0])
+
+
+def _measured(folder):
+    """Collective seeds measured so far in a plan's folder."""
+    return len(list((folder / "collective").glob("*_seed*.json")))
 
 
 def _completed(path):
