@@ -103,6 +103,7 @@ def test_python_m_bouncing3d_help():
     assert r.returncode == 0 and "sweep" in r.stdout
 
 
+@pytest.mark.heavy
 def test_plot_writes_three_pngs(tmp_path):
     out = tmp_path / "s.h5"
     with ThreadPoolExecutor(1) as ex:

@@ -9,6 +9,7 @@ from bouncing3d.sweep import default_executor, run_sweep
 GAMMAS, SEEDS = [2.0, 3.0], range(2)
 
 
+@pytest.mark.heavy
 def test_dask_cluster_gives_the_local_sweep(tmp_path):
     distributed = pytest.importorskip("distributed")
     base = RunConfig(gamma=2.0, duration_s=0.5)

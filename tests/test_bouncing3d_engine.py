@@ -100,6 +100,7 @@ def test_rods_in_one_world_do_not_affect_each_other():
     np.testing.assert_array_equal(together.impact_t_s, alone.impact_t_s)
 
 
+@pytest.mark.heavy
 def test_penetration_stays_below_two_percent_of_the_diameter():
     rod = Rod()
     for gamma in (0.8, 5.0):

@@ -47,11 +47,13 @@ def _near_eighth_turns(headings_deg, within=5.0):
     return float(np.mean(off < within))
 
 
+@pytest.mark.heavy
 def test_without_turns_the_heading_locks_onto_the_engines_axes():
     assert _near_eighth_turns(_final_headings(turns=False, cone=False)) >= 0.75
     assert _near_eighth_turns(_final_headings(turns=False, cone=True)) >= 0.75
 
 
+@pytest.mark.heavy
 def test_with_turns_the_heading_does_not_lock():
     """Uniform headings put 22 % within 5 degrees of a multiple of 45 degrees."""
     assert _near_eighth_turns(_final_headings(turns=True)) <= 0.5

@@ -32,6 +32,7 @@ def agree(a, b, n_sigma=3.0):
     return abs(ma - mb) <= n_sigma * np.hypot(sa, sb), (ma, sa, mb, sb)
 
 
+@pytest.mark.heavy
 @pytest.mark.parametrize("gamma", [0.0, 0.5, 0.95])
 def test_below_gamma_one_the_rod_never_leaves_the_plate_nor_moves(gamma):
     rod = Rod()
@@ -69,6 +70,7 @@ def test_without_friction_there_is_no_horizontal_motion():
 SEEDS = tuple(range(8))
 
 
+@pytest.mark.heavy
 @pytest.mark.parametrize("tie_break", ["alternate", "plus"])
 def test_symmetric_rod_has_no_drift_and_polar_rod_drifts_to_its_light_end(tie_break):
     """Over the seeds and seed by seed; "plus" builds every rod the same way, so a bias of
@@ -85,6 +87,7 @@ def test_symmetric_rod_has_no_drift_and_polar_rod_drifts_to_its_light_end(tie_br
     assert mp > 10 * sp and mp > 20 * abs(ms)
 
 
+@pytest.mark.heavy
 @pytest.mark.xdist_group("drift_gamma_2_4")
 @pytest.mark.parametrize("gamma", [2.0, 4.0])
 def test_polar_rod_drifts_toward_light_end_with_zero_mean_sideways(gamma):
@@ -96,6 +99,7 @@ def test_polar_rod_drifts_toward_light_end_with_zero_mean_sideways(gamma):
     assert abs(mq) < max(3 * sq, 0.05 * m)
 
 
+@pytest.mark.heavy
 @pytest.mark.xdist_group("drift_gamma_2_4")
 def test_drift_grows_with_gamma():
     lo, _ = drifts(RunConfig(gamma=2.0, duration_s=6.0, seeds=SEEDS))
@@ -104,6 +108,7 @@ def test_drift_grows_with_gamma():
     assert mh - ml > 3 * np.hypot(sl, sh)
 
 
+@pytest.mark.heavy
 def test_initial_heading_does_not_matter():
     kw = dict(gamma=3.0, duration_s=6.0, seeds=SEEDS, tilt_rad=0.02)
     a, _ = drifts(RunConfig(heading_rad=0.0, **kw))
@@ -112,6 +117,7 @@ def test_initial_heading_does_not_matter():
     assert ok, vals
 
 
+@pytest.mark.heavy
 def test_internal_length_scale_does_not_matter():
     a, _ = drifts(RunConfig(gamma=3.0, duration_s=6.0, seeds=SEEDS))
     b, _ = drifts(RunConfig(gamma=3.0, duration_s=6.0, seeds=SEEDS,
@@ -132,6 +138,7 @@ def test_internal_length_scale_does_not_matter_long(gamma, scale):
     assert ok, vals
 
 
+@pytest.mark.heavy
 def test_halving_the_time_step_at_gamma_3_changes_the_drift_by_less_than_its_error_or_ten_percent():
     """The quick version of the slow test below: one Gamma, 4 seeds x 10 s."""
     res = convergence(RunConfig(gamma=3.0, duration_s=10.0, seeds=tuple(range(4))))

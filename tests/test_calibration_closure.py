@@ -48,6 +48,7 @@ def _check(aspect, gamma, n_rods, duration):
 N_RODS, DURATION = 200, 1000.0
 
 
+@pytest.mark.heavy
 @pytest.mark.parametrize("aspect, gamma", QUICK)
 def test_free_2d_rods_close_on_the_3d_rod(aspect, gamma):
     _check(aspect, gamma, N_RODS, DURATION)
@@ -60,6 +61,7 @@ def test_free_2d_rods_close_on_the_3d_rod_at_every_calibrated_point():
         _check(r["aspect_ratio"], r["gamma"], N_RODS, DURATION)
 
 
+@pytest.mark.heavy
 def test_every_calibrated_point_closes_on_its_shortest_axial_tau_as_measured():
     """The cheap closure of every row (the axial channel at the shortest tau, 100 rods x 60 t0,
     about 15 s for the 40 rows) falls on the side of the bound the stored closure (200 rods x
@@ -106,11 +108,13 @@ def test_a_wrong_drive_fails_the_closure():
     assert np.isfinite(list(res.values())).all()
 
 
+@pytest.mark.heavy
 def test_the_rolling_rod_needs_its_low_friction_across_the_axis():
     """A_r = 4, Gamma = 3 (a rod that rolls, docs/calibration.md): with its calibrated
     friction across the axis its displacement along the axis closes at 5 s; with the
     friction across equal to gamma (the rule before it was measured) the rod follows its
-    turning axis and falls short, as the 3D rod does not."""
+    turning axis and falls short, as the 3D rod does not (100 rods x 1000 t0: 0.04 and 0.43 of
+    the spread against the bound 0.25; 200 rods: 0.08 and 0.51)."""
     table = drive_table.DriveTable(drive_table.read())
     row = dict(table.row(3.0, 4.0))
     assert row["sideways_rule"] == "rolling" and row["friction_perpendicular"] < 0.1 * row["friction"]
@@ -118,7 +122,7 @@ def test_the_rolling_rod_needs_its_low_friction_across_the_axis():
     long_tau = max(q["tau"] for q in row["quantiles_3d"])
 
     def parallel_at_5s(r):
-        return next(c["relative"] for c in closure(r, n_rods=N_RODS, duration=DURATION)
+        return next(c["relative"] for c in closure(r, n_rods=100, duration=DURATION)
                     if c["channel"] == "parallel" and c["tau"] == long_tau)
 
     assert parallel_at_5s(row) < MAX_RELATIVE_W1 < parallel_at_5s(isotropic)

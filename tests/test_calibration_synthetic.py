@@ -187,6 +187,7 @@ def test_a_minority_of_locked_seeds_is_left_out_of_the_fit():
     assert kept["drift"] < 0.95 * clean["drift"]
 
 
+@pytest.mark.heavy
 def test_bootstrap_errors_equal_the_spread_of_fits_over_independent_data():
     """Ten independent data sets of 24 rods: the spread of the fitted values over them
     equals the bootstrap error of one fit (measured 0.95-1.05); errors inflated or hidden

@@ -308,6 +308,7 @@ def test_2d_pairs_turn_more_than_the_3d_rods_in_the_other_held_out_cases(key, ga
     assert chi2 > CHI2_6DOF_P001, chi2
 
 
+@pytest.mark.heavy
 def test_2d_pairs_turn_in_collisions_as_the_3d_rods_do():
     """The heading change per collision of rolling rods (A_r = 2, Gamma = 2, six approach
     angles, 24 pairs each; the 3D side stored from rods-bounce collide): the shipped 2D

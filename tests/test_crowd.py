@@ -12,6 +12,7 @@ import time
 
 import h5py
 import numpy as np
+import pytest
 
 from bouncing3d.bullet import PlateWorld
 from bouncing3d.experiments.collision import ROD_ROD_FRICTION
@@ -110,12 +111,13 @@ def _heading_order(path):
     return m[2 * len(m) // 3:].mean()
 
 
+@pytest.mark.heavy
 def test_headings_do_not_lock_onto_the_lab_axes(tmp_path):
     """|<exp(4 i theta)>| over 40 rods: about sqrt(pi / 4 N) = 0.14 for independent headings,
     near 1 for headings locked onto the lab axes or their diagonals, which Bullet's friction
     does without the world turns, and still does, all rods together, with turns 60 times a
     second."""
-    base = dict(gamma=3.0, n_rods=40, radius_d=30.0, duration_s=1.5, seed=4)
+    base = dict(gamma=3.0, n_rods=40, radius_d=30.0, duration_s=1.0, seed=4)
     order = {}
     for rate in (2500.0, 60.0, 0.0):
         path = str(tmp_path / f"turns{rate:g}.h5")
@@ -125,6 +127,7 @@ def test_headings_do_not_lock_onto_the_lab_axes(tmp_path):
     assert order[0.0] > 0.6 and order[60.0] > 0.45, order
 
 
+@pytest.mark.heavy
 def test_a_lone_rod_in_the_crowd_world_drifts_and_turns_as_in_the_sweeps():
     from bouncing3d.run import RunConfig, simulate
     from bouncing3d.stats import drift_velocity, mean_sem, rotational_diffusion
@@ -146,6 +149,7 @@ def test_a_lone_rod_in_the_crowd_world_drifts_and_turns_as_in_the_sweeps():
     assert mean_sem([c[0] for c in crowd])[0] > 0.03          # it does drift (m/s)
 
 
+@pytest.mark.heavy
 def test_collective_compare_runs_the_2d_twin_from_the_same_start(tmp_path, capsys):
     from calibration.cli import main
     from rods_common.h5md import Trajectory

@@ -31,6 +31,7 @@ def _collective(*args):
     return subprocess.run([sys.executable, "-m", "reduced2d", *args], capture_output=True, text=True)
 
 
+@pytest.mark.heavy
 def test_a_full_disk_stops_the_run_in_one_line_and_it_resumes_bit_identical(small_disk, tmp_path):
     out = small_disk / "run.h5"
     stopped = _collective("run", *RUN, "--out", str(out))

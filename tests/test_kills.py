@@ -40,6 +40,7 @@ SWEEP = ["bouncing3d", "sweep", "--gammas", "2,3", "--seeds", "4", "--duration",
          "--rods-per-world", "1", "--workers", "2"]
 
 
+@pytest.mark.heavy
 def test_killed_3d_sweep_keeps_its_runs_and_resumes_to_the_same_runs(tmp_path):
     _finish([*SWEEP, "--out", "ref.h5"], tmp_path)
     _, ref = io.read(str(tmp_path / "ref.h5"))
@@ -84,6 +85,7 @@ def _rows(path):
         return json.load(f)["gammas"]
 
 
+@pytest.mark.heavy
 def test_calibration_killed_mid_bootstrap_leaves_no_file_and_reruns_to_the_same_table(tmp_path):
     ref, cut = tmp_path / "ref", tmp_path / "cut"
     ref.mkdir(), cut.mkdir()
@@ -129,6 +131,7 @@ def _half_done(done, cut):
     return len(small[::2])
 
 
+@pytest.mark.heavy
 @pytest.mark.xdist_group("tiny_plan")
 def test_reproduction_killed_mid_plan_reruns_to_the_same_claims(tmp_path, plan_file, tiny_reproduction):
     """Killed twice at random moments among its collective runs (within half a second after a

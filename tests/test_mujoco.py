@@ -73,6 +73,7 @@ def test_the_friction_opposes_the_slip_at_every_heading():
         assert dv == pytest.approx(out[0][2], rel=1e-3)
 
 
+@pytest.mark.heavy
 def test_without_turns_the_heading_does_not_lock():
     """Uniform headings put 22 % within 5 degrees of a multiple of 45 degrees; Bullet's rods
     without turns put 75 % or more there (tests/test_bouncing3d_isotropy.py)."""

@@ -24,6 +24,10 @@ def wall_fraction(tmp_path, gamma, aspect, seeds=(1, 2), n_rods=60, radius=12.0,
     return sum(values) / len(values), math.sqrt(sum(e * e for e in errors)) / len(errors)
 
 
+# the two tests share the runs of one module fixture: one worker takes both
+pytestmark = [pytest.mark.xdist_group("physics_results"), pytest.mark.heavy]
+
+
 @pytest.fixture(scope="module")
 def fractions(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("physics")

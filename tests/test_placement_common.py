@@ -46,6 +46,7 @@ def test_rectangle_overlap_against_sampled_points():
     assert agree >= 290          # the sampled points miss only slivers
 
 
+@pytest.mark.heavy
 def test_random_rods_are_inside_apart_and_seeded():
     for shape in ("capsule", "cylinder"):
         pos, theta = random_rods(150, 15.0, 2.0, np.random.default_rng(3), shape=shape, clearance=0.02)

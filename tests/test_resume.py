@@ -35,6 +35,7 @@ def _arrays(path):
     return {k: v for k, v in data.items() if k != "config"}
 
 
+@pytest.mark.heavy
 def test_sigkill_then_resume_is_bit_identical(tmp_path):
     ref = tmp_path / "ref.h5"
     cut = tmp_path / "cut.h5"
@@ -70,6 +71,7 @@ def test_sigkill_then_resume_is_bit_identical(tmp_path):
         assert a.attrs["rng"] == b.attrs["rng"]
 
 
+@pytest.mark.heavy
 def test_sigint_saves_a_checkpoint_and_resume_finishes(tmp_path):
     out = tmp_path / "int.h5"
     proc = subprocess.Popen([sys.executable, "-m", "reduced2d", "run", *ARGS, "--out", str(out)],
@@ -91,6 +93,7 @@ KILL_ARGS = ["--n", "100", "--radius", "12", "--F", "0.5", "--V", "0.3", "--t-en
              "--seed", "5", "--no-progress", "--no-figures"]
 
 
+@pytest.mark.heavy
 def test_many_sigkills_at_random_moments_leave_a_readable_file_and_resume_bit_identical(tmp_path):
     """Frames every 5 steps, a checkpoint every 50 frames; ten SIGKILLs at random moments
     (inside frame writes, checkpoint saves, start-up: between a quarter and the whole of the

@@ -35,6 +35,7 @@ def _same_index(a, b):
             assert list(a[col]) == list(b[col]), col
 
 
+@pytest.mark.heavy
 def test_dask_cluster_gives_the_local_index(tmp_path):
     distributed = pytest.importorskip("distributed")
     local = run_sweep(SWEEP, tmp_path / "local", progress=False)
@@ -59,6 +60,7 @@ def test_finished_points_are_not_recomputed(tmp_path):
         run_sweep({**SWEEP, "sweep": {"seed": [5]}}, tmp_path, progress=False)
 
 
+@pytest.mark.heavy
 def test_killed_sweep_resumes_to_the_same_index(tmp_path):
     ref = tmp_path / "ref"
     run_sweep(SWEEP, ref, progress=False)
