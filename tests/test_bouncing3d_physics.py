@@ -20,7 +20,8 @@ from helpers import bouncing_ball_flights
 @lru_cache(maxsize=4)
 def drifts(config):
     """Per-seed (parallel, perpendicular) drift [m/s], arrays of shape (n_seeds,); a world
-    simulated once per process (the Gamma = 2 and 4 runs serve two tests, in one xdist group)."""
+    simulated once per process (the Gamma = 2 and 4 runs serve two tests, the polar rod's at
+    Gamma = 3 two more, each pair in one xdist group)."""
     v = np.array([drift_velocity(r.t_s, r.com_m, r.quat) for r in simulate(config)])
     v.flags.writeable = False
     return v[:, 0], v[:, 1]
@@ -36,7 +37,7 @@ def agree(a, b, n_sigma=3.0):
 @pytest.mark.parametrize("gamma", [0.0, 0.5, 0.95])
 def test_below_gamma_one_the_rod_never_leaves_the_plate_nor_moves(gamma):
     rod = Rod()
-    for r in simulate(RunConfig(gamma=gamma, duration_s=2.0, seeds=(0, 1, 2, 3))):
+    for r in simulate(RunConfig(gamma=gamma, duration_s=2.0, seeds=(0, 1))):     # both tie-breaks
         assert len(r.liftoff_t_s) == 0 and len(r.impact_t_s) == 0
         assert np.abs(r.com_m[:, 2] - rod.radius_m).max() < 1e-6       # < 0.02 % of d
         assert np.abs(r.com_m[:, :2] - r.com_m[0, :2]).max() < 1e-6    # 1 um in 2 s
@@ -71,6 +72,7 @@ SEEDS = tuple(range(8))
 
 
 @pytest.mark.heavy
+@pytest.mark.xdist_group("drift_gamma_3")
 @pytest.mark.parametrize("tie_break", ["alternate", "plus"])
 def test_symmetric_rod_has_no_drift_and_polar_rod_drifts_to_its_light_end(tie_break):
     """Over the seeds and seed by seed; "plus" builds every rod the same way, so a bias of
@@ -118,9 +120,10 @@ def test_initial_heading_does_not_matter():
 
 
 @pytest.mark.heavy
+@pytest.mark.xdist_group("drift_gamma_3")
 def test_internal_length_scale_does_not_matter():
-    a, _ = drifts(RunConfig(gamma=3.0, duration_s=6.0, seeds=SEEDS))
-    b, _ = drifts(RunConfig(gamma=3.0, duration_s=6.0, seeds=SEEDS,
+    a, _ = drifts(RunConfig(gamma=3.0, duration_s=8.0, seeds=SEEDS))      # the polar rod above
+    b, _ = drifts(RunConfig(gamma=3.0, duration_s=8.0, seeds=SEEDS,
                             settings=EngineSettings(length_scale=1000.0)))
     ok, vals = agree(a, b)
     assert ok, vals
