@@ -131,7 +131,9 @@ def test_headings_do_not_lock_onto_the_lab_axes(tmp_path):
 def test_a_lone_rod_in_the_crowd_world_drifts_and_turns_as_in_the_sweeps():
     from bouncing3d.run import RunConfig, simulate
     from bouncing3d.stats import drift_velocity, mean_sem, rotational_diffusion
-    seeds, duration = range(4), 6.0
+    # eight seeds of 3 s: a seed spread with 7 degrees of freedom, not 3 (four seeds of 6 s put
+    # the drifts 2.5 errors apart; sixteen of 6 s agree, z = 0.2 for the drift, -1.2 for D_r)
+    seeds, duration = range(8), 3.0
     crowd = []
     import tempfile
     with tempfile.TemporaryDirectory() as tmp:
