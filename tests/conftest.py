@@ -2,6 +2,7 @@
 tests (those marked 'heavy' first), the numba kernels compiled once in the background of a
 ``pytest -n`` run, and the one run of the tiny reproduction plan that the reproduction and
 kill tests share."""
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -22,8 +23,10 @@ def pytest_configure(config):
         # --dist loadgroup hands out its work (a group, or a test) in the order below, not
         # largest group first: a group's tests are not its cost
         config.option.loadscopereorder = False
+        root = str(Path(__file__).resolve().parents[1])     # the tree under test, as `python -m pytest` has it
+        env = {**os.environ, "PYTHONPATH": os.pathsep.join(filter(None, [root, os.environ.get("PYTHONPATH")]))}
         config.warm_kernels = subprocess.Popen([sys.executable, str(Path(__file__).with_name("warm_kernels.py"))],
-                                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                                               env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 
 
 def pytest_unconfigure(config):

@@ -146,9 +146,9 @@ def test_reproduction_killed_mid_plan_reruns_to_the_same_claims(tmp_path, plan_f
     for _ in range(2):
         before = _measured(tmp_path / "cut")
         proc = _start([*args, "cut"], tmp_path)
-        deadline = time.time() + 300               # each kill falls among the runs, however slow
+        deadline = time.time() + 300               # each kill falls among the runs, however
         while time.time() < deadline and _measured(tmp_path / "cut") == before and proc.poll() is None:
-            time.sleep(0.02)                       # the machine is at starting up
+            time.sleep(0.02)                       # slow the machine is at starting up
         time.sleep(rng.uniform(0.0, 0.5))
         if proc.poll() is not None:
             break

@@ -1,8 +1,8 @@
 """Compile (or load from numba's cache) the kernels of reduced2d that most tests run: two small
 driven runs with contacts and the wall, from a sparse and a dense random placement, and free
-rods.  Started in the
-background by the controller of ``pytest -n`` (tests/conftest.py), so that a fresh clone
-compiles them once while the workers begin with the 3D tests, not once in each worker."""
+rods.  Started in the background by the controller of ``pytest -n`` (tests/conftest.py), so
+that a fresh clone compiles them once while the workers begin with the 3D tests, not once in
+each worker."""
 import os
 import tempfile
 
