@@ -17,7 +17,7 @@ from bouncing3d.stats import drift_velocity, mean_sem
 from helpers import bouncing_ball_flights
 
 
-@lru_cache(maxsize=4)
+@lru_cache(maxsize=16)      # every world of this file: none simulated twice, in any order
 def drifts(config):
     """Per-seed (parallel, perpendicular) drift [m/s], arrays of shape (n_seeds,); a world
     simulated once per process (the Gamma = 2 and 4 runs serve two tests, the polar rod's at
