@@ -59,3 +59,21 @@ def test_elastic_wall_reflects_rod():
     state = make_state(pos=[[3.97, 0.0], [-3.0, 0.0]], theta=[0.0, 0.0], vel=[[0.3, 0.0], [0.0, 0.0]])
     sim = simulate(model, state, 1e-4, int(0.6 / 1e-4))
     assert sim.state.vel[0, 0] == pytest.approx(-0.3, rel=1e-3)
+
+
+def test_the_stored_roots_are_those_of_the_root_finder():
+    """The damping of the default restitution is looked up, not solved for: the stored value
+    must be the root finder's, bit for bit (a run's trajectory depends on every bit of it)."""
+    for target, b in contact._ROOTS.items():
+        assert contact._root(target) == b
+        assert contact._scaled_collision(b)[0] == pytest.approx(target, abs=1e-10)
+
+
+def test_the_undamped_duration_is_the_integrated_one():
+    """The closed form of the undamped Hertz contact against its equation integrated, at two
+    speeds, stiffnesses and masses (the duration scales as (m^2 / (k^2 v))^(1/5))."""
+    assert contact.HERTZ_SCALED_DURATION == pytest.approx(contact._scaled_collision(0.0)[1], rel=1e-9)
+    for k, m, v in [(1e4, 0.5, 0.1), (3e5, 1.0, 2.0)]:
+        t = contact.contact_duration(0.0, k, m, v)
+        assert t == pytest.approx(contact.HERTZ_SCALED_DURATION * (m * m / (k * k * v)) ** 0.2, rel=1e-12)
+        assert t == pytest.approx(contact._scaled_collision(0.0)[1] * (m * v * v / k) ** 0.4 / v, rel=1e-9)
