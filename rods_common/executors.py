@@ -7,12 +7,29 @@ import os
 from concurrent.futures import Executor, ProcessPoolExecutor
 
 
+#: The modules of the jobs, imported once by the fork server that starts the workers (a worker
+#: forked from it starts in milliseconds instead of the second of importing them again).
+PRELOAD = ["bouncing3d.sweep", "reduced2d.sweep", "reproduction.pipeline"]
+
+
+def worker_context():
+    """The start method of the workers: forked from a fork server (a fresh single-threaded
+    process with :data:`PRELOAD` imported, so no engine state or thread is inherited) where
+    the platform has one, else spawned."""
+    if "forkserver" not in mp.get_all_start_methods():
+        return mp.get_context("spawn")
+    ctx = mp.get_context("forkserver")
+    ctx.set_forkserver_preload(PRELOAD)
+    return ctx
+
+
 def local_processes(workers: int | None = None, fresh: bool = False) -> Executor:
-    """Spawned local processes, ``workers`` of them (default: every core); with ``fresh``
-    a new process for every job (for process-wide library state such as pybullet's)."""
+    """Local processes (:func:`worker_context`), ``workers`` of them (default: every core);
+    with ``fresh`` a new process for every job (for process-wide library state such as
+    pybullet's)."""
     kw = {"max_tasks_per_child": 1} if fresh else {}
     return ProcessPoolExecutor(max_workers=workers or os.cpu_count() or 1,
-                               mp_context=mp.get_context("spawn"), **kw)
+                               mp_context=worker_context(), **kw)
 
 
 @contextlib.contextmanager
