@@ -209,15 +209,24 @@ class Trajectory:
                                         "free some and resume", self.path)
         k = self.frames
         for name, data in arrays.items():
-            ds = self._dataset(name + "/value")
-            ds.resize(k + 1, axis=0)
-            ds[k] = data
+            _append_row(self._dataset(name + "/value"), k, data)
         self.f.flush()                       # the values are on disk before the step names them
         for name, value in (("position/time", time), ("position/step", step)):
-            ds = self._dataset(name)
-            ds.resize((k + 1,))
-            ds[k] = value
+            _append_row(self._dataset(name), k, value)
         self.f.flush()
+
+
+def _append_row(ds, k, data):
+    """Grow ``ds`` to k + 1 rows and write ``data`` (shape ds.shape[1:]) as row k, through
+    HDF5's own write of one hyperslab (h5py's indexing costs about five times as much; a
+    frame of a run writes six rows)."""
+    data = np.array(data, dtype=ds.dtype, order="C")
+    if data.shape != ds.shape[1:]:
+        raise ValueError(f"a row of {ds.name} has shape {ds.shape[1:]} (got {data.shape})")
+    ds.resize(k + 1, axis=0)
+    space = ds.id.get_space()
+    space.select_hyperslab((k,) + (0,) * data.ndim, (1,) + data.shape)
+    ds.id.write(h5py.h5s.create_simple((1,) + data.shape), space, data)
 
 
 def read(path):

@@ -158,3 +158,20 @@ def test_a_trajectory_reads_back_what_was_written(tmp_path, case):
     v = np.asarray([f[2] for f in fs]).reshape(len(fs), n, 6)
     np.testing.assert_array_equal(out["position"], v[:, :, :2])
     np.testing.assert_array_equal(out["angular_velocity"], v[:, :, 5])
+
+
+def test_a_frame_of_the_wrong_shape_is_refused_and_does_not_count(tmp_path):
+    """A frame whose values do not fit the file's rods is refused naming the element, and the
+    frames already written stay as they were."""
+    n = 3
+    frame = {"position": np.ones((n, 2)), "velocity": np.ones((n, 2)), "angle": np.ones(n),
+             "angular_velocity": np.ones(n)}
+    with Trajectory.create(tmp_path / "t.h5", n, {"model": {"n_rods": n}, "run": {"seed": 7}}, 0.01) as t:
+        t.append(0, 0.0, frame)
+        with pytest.raises(ValueError, match="velocity"):
+            t.append(1, 0.01, {**frame, "velocity": np.ones((n + 1, 2))})
+        assert t.frames == 1
+        t.append(1, 0.01, {**frame, "angle": np.full(n, 2.0)})
+        out = t.read()
+    np.testing.assert_array_equal(out["step"], [0, 1])
+    np.testing.assert_array_equal(out["angle"], [np.ones(n), np.full(n, 2.0)])
