@@ -65,9 +65,10 @@ def closure(row: dict, n_rods: int = 200, duration: float = 1000.0, discard: flo
     out = []
     for q in row["quantiles_3d"]:
         lag = int(round(q["tau"] / tracks.dt))
+        changes = targets.pooled_channels(tracks, lag)
         for ch in targets.CHANNELS:
             q3 = np.asarray(q[ch], float)
-            q2 = np.quantile(targets.pooled(tracks, lag, ch), QUANTILES)
+            q2 = np.quantile(changes[ch], QUANTILES)
             w1 = float(np.mean(np.abs(q2 - q3)))
             s = spread(q3)
             out.append({"tau": float(q["tau"]), "channel": ch, "w1": w1, "spread_3d": s,

@@ -71,8 +71,9 @@ def _quantiles(tracks, units, taus_s) -> list:
     for tau_s in _pdf_taus(taus_s):
         lag = int(tracks.lags([units.to_reduced(tau_s, "time")])[0])
         row = {"tau": lag * tracks.dt}
+        changes = targets.pooled_channels(tracks, lag)
         for ch in targets.CHANNELS:
-            row[ch] = [float(f"{q:.5g}") for q in np.quantile(targets.pooled(tracks, lag, ch), QUANTILES)]
+            row[ch] = [float(f"{q:.5g}") for q in np.quantile(changes[ch], QUANTILES)]
         out.append(row)
     return out
 

@@ -68,7 +68,7 @@ def from_bouncing3d(runs, units: ReducedUnits) -> Tracks:
 def from_free_rods(times, positions, angles) -> Tracks:
     """Tracks from reduced2d.experiments.single.free_rod_tracks output (S,), (S, N, 2), (S, N)."""
     dt = float(times[1] - times[0])
-    return Tracks(dt, [positions[:, i] for i in range(positions.shape[1])],
+    return Tracks(dt, [np.ascontiguousarray(positions[:, i]) for i in range(positions.shape[1])],
                   [np.unwrap(angles[:, i]) for i in range(angles.shape[1])],
                   list(range(positions.shape[1])))
 
@@ -182,9 +182,13 @@ CHANNELS = ("parallel", "perpendicular", "heading")
 def pooled(tracks: Tracks, lag: int, channel: str = "parallel") -> np.ndarray:
     """All changes of one channel (parallel, perpendicular [d] or heading [rad]) over
     ``lag`` frames, every seed pooled (n,)."""
-    k = CHANNELS.index(channel)
-    return np.concatenate([displacements(p, h, int(lag))[k]
-                           for p, h in zip(tracks.positions, tracks.headings)])
+    return pooled_channels(tracks, lag)[channel]
+
+
+def pooled_channels(tracks: Tracks, lag: int) -> dict:
+    """:func:`pooled` of every channel at once, {channel: (n,)} (one pass over the tracks)."""
+    parts = [displacements(p, h, int(lag)) for p, h in zip(tracks.positions, tracks.headings)]
+    return {ch: np.concatenate([d[k] for d in parts]) for k, ch in enumerate(CHANNELS)}
 
 
 def pooled_sideways(tracks: Tracks, lag: int) -> np.ndarray:

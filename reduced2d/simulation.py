@@ -153,7 +153,8 @@ class Simulation:
             self._list = engine.advance(s.pos, s.vel, s.theta, s.omega, s.noise, self.coef, n_steps,
                                         self.contacts, self._list, used)
         finally:
-            numba.set_num_threads(threads)
+            if used != threads:
+                numba.set_num_threads(threads)
         s.step += n_steps
         self._check()
 

@@ -86,17 +86,22 @@ def _block(g, out, nb, h, reach2, stiffness, damping, mu, tangential):
         out[3, k] = f3
 
 
-@jit_parallel
-def pair_forces(body, first, second, to_a, to_b, bounds, coef, inc):
+@jit_serial
+def _pair_pass_chunk(body, first, second, to_a, to_b, bounds, coef, inc, c):
     """Pass (1), chunk c covering pairs ``bounds[c]:bounds[c+1]``: for pair m of slots
     a = ``first[m]`` (smaller original index) and b = ``second[m]``, the force on a and the
     torque on a go to ``inc[to_a[m]]``, the force on b (its negative) and the torque on b to
     ``inc[to_b[m]]``."""
     h = coef[C_HALF_CORE]
-    reach2 = (2.0 * h + 1.0) ** 2
+    _pair_chunk(body, first, second, to_a, to_b, bounds[c], bounds[c + 1], h, (2.0 * h + 1.0) ** 2,
+                coef[C_STIFFNESS], coef[C_DAMPING], coef[C_MU], coef[C_TANGENTIAL], inc)
+
+
+@jit_parallel
+def pair_forces(body, first, second, to_a, to_b, bounds, coef, inc):
+    """Pass (1) over every chunk of ``bounds`` (:func:`_pair_pass_chunk`), in parallel."""
     for c in prange(bounds.shape[0] - 1):
-        _pair_chunk(body, first, second, to_a, to_b, bounds[c], bounds[c + 1], h, reach2,
-                    coef[C_STIFFNESS], coef[C_DAMPING], coef[C_MU], coef[C_TANGENTIAL], inc)
+        _pair_pass_chunk(body, first, second, to_a, to_b, bounds, coef, inc, c)
 
 
 @jit_serial
@@ -164,8 +169,8 @@ def _rod_chunk(body, noise, ref, coef, inc_start, inc, contacts, lo, hi):
 
 @jit_parallel
 def rod_pass(body, noise, ref, coef, inc_start, inc, contacts, bounds, moved):
-    """Pass (2) over slot chunks ``bounds[c]:bounds[c+1]``; ``moved[c]`` gets the chunk's
-    largest displacement since the build (see :func:`.integrate.advance`)."""
+    """Pass (2) over slot chunks ``bounds[c]:bounds[c+1]``, in parallel; ``moved[c]`` gets the
+    chunk's largest displacement since the build (see :func:`.integrate.advance`)."""
     for c in prange(bounds.shape[0] - 1):
         moved[c] = _rod_chunk(body, noise, ref, coef, inc_start, inc, contacts, bounds[c],
                               bounds[c + 1])
@@ -368,9 +373,16 @@ def advance(pos, vel, theta, omega, noise, coef, n_steps, contacts, nlist, n_chu
     inc = np.empty((inc_start[n], 3))
     moved = np.zeros(n_chunks)
     for _ in range(n_steps):
-        if contacts:
+        # one chunk: its passes called directly, not through a parallel region (whose entry
+        # costs about 2 us a step, as much as the step of 200 free rods)
+        if contacts and n_chunks == 1:
+            _pair_pass_chunk(body, first, second, to_a, to_b, pair_bounds, coef, inc, 0)
+        elif contacts:
             pair_forces(body, first, second, to_a, to_b, pair_bounds, coef, inc)
-        rod_pass(body, noise_s, ref, coef, inc_start, inc, contacts, rod_bounds, moved)
+        if n_chunks == 1:
+            moved[0] = _rod_chunk(body, noise_s, ref, coef, inc_start, inc, contacts, 0, n)
+        else:
+            rod_pass(body, noise_s, ref, coef, inc_start, inc, contacts, rod_bounds, moved)
         if contacts and moved.max() > 0.5 * skin:
             perm, src, inc_start, first, second, to_a, to_b = _rebuild(body, slot_of, cutoff)
             noise_s = noise_s[src].copy()
