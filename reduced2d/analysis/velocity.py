@@ -50,10 +50,11 @@ def box_means(positions, values, box, n_boxes, center):
     cell = np.floor((positions - center) / box + n_boxes / 2.0).astype(np.int64)
     inside = np.all((cell >= 0) & (cell < n_boxes), axis=2)
     f = np.broadcast_to(np.arange(frames)[:, None], inside.shape)[inside]
-    flat = (f * n_boxes + cell[inside][:, 0]) * n_boxes + cell[inside][:, 1]
+    cell, values = cell[inside], values[inside]
+    flat = (f * n_boxes + cell[:, 0]) * n_boxes + cell[:, 1]
     size = frames * n_boxes * n_boxes
     counts = np.bincount(flat, minlength=size)
-    sums = [np.bincount(flat, weights=values[inside][:, k], minlength=size) for k in range(2)]
+    sums = [np.bincount(flat, weights=values[:, k], minlength=size) for k in range(2)]
     with np.errstate(invalid="ignore", divide="ignore"):
         mean = np.stack(sums, axis=-1) / counts[:, None]
     shape = (frames, n_boxes, n_boxes)
