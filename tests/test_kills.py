@@ -87,9 +87,11 @@ def _rows(path):
 
 @pytest.mark.heavy
 def test_calibration_killed_mid_bootstrap_leaves_no_file_and_reruns_to_the_same_table(tmp_path):
+    """Killed 1 s into its fits, the calibration leaves no table, and its rerun gives the
+    table that a run left alone makes of the same sweeps (a copy of them: the kills and
+    resumes of the sweeps themselves are the 3D sweep's test above)."""
     ref, cut = tmp_path / "ref", tmp_path / "cut"
-    ref.mkdir(), cut.mkdir()
-    _finish(CALIBRATE, ref)
+    cut.mkdir()
     proc = _start(CALIBRATE, cut)
     sweeps = [cut / "cal.json.sweeps" / f"aspect_{a}.h5" for a in (2, 3)]
     deadline = time.time() + 300
@@ -100,6 +102,9 @@ def test_calibration_killed_mid_bootstrap_leaves_no_file_and_reruns_to_the_same_
     assert proc.poll() is None, "the fits ended before the kill: test not exercised"
     _kill(proc)
     assert not (cut / "cal.json").exists()
+    ref.mkdir()
+    shutil.copytree(cut / "cal.json.sweeps", ref / "cal.json.sweeps")
+    _finish(CALIBRATE, ref)
     _finish(CALIBRATE, cut)
     assert _rows(cut / "cal.json") == _rows(ref / "cal.json")
 
