@@ -147,13 +147,15 @@ class Simulation:
         s = self.state
         threads = numba.get_num_threads()
         used = 1 if s.n < SERIAL_BELOW else threads
-        if used != threads:
+        # free rods on one thread enter no parallel loop: no thread count to set
+        switch = used != threads and self.contacts
+        if switch:
             numba.set_num_threads(used)
         try:
             self._list = engine.advance(s.pos, s.vel, s.theta, s.omega, s.noise, self.coef, n_steps,
                                         self.contacts, self._list, used)
         finally:
-            if used != threads:
+            if switch:
                 numba.set_num_threads(threads)
         s.step += n_steps
         self._check()
