@@ -132,7 +132,7 @@ def run_sweep(data: dict, outdir, executor: Executor | None = None, threads_per_
         else:
             todo.append((k, overrides))
     own = executor is None
-    executor = executor or local_processes()     # spawned: each its own numba threads
+    executor = executor or local_processes()     # processes: each its own numba threads
     try:
         futures = [executor.submit(run_point, base, ov, os.path.abspath(outdir), k, threads_per_point)
                    for k, ov in todo]

@@ -4,6 +4,7 @@ from __future__ import annotations
 import contextlib
 import multiprocessing as mp
 import os
+import sys
 from concurrent.futures import Executor, ProcessPoolExecutor
 
 
@@ -13,10 +14,11 @@ PRELOAD = ["bouncing3d.sweep", "reduced2d.sweep", "reproduction.pipeline"]
 
 
 def worker_context():
-    """The start method of the workers: forked from a fork server (a fresh single-threaded
-    process with :data:`PRELOAD` imported, so no engine state or thread is inherited) where
-    the platform has one, else spawned."""
-    if "forkserver" not in mp.get_all_start_methods():
+    """The start method of the workers: on Linux forked from a fork server (a fresh
+    single-threaded process with :data:`PRELOAD` imported, so no engine state or thread is
+    inherited); elsewhere spawned (macOS's system libraries may start threads in any
+    process, which a fork does not survive)."""
+    if not sys.platform.startswith("linux"):
         return mp.get_context("spawn")
     ctx = mp.get_context("forkserver")
     ctx.set_forkserver_preload(PRELOAD)
