@@ -114,7 +114,7 @@ class Trajectory:
     def __init__(self, path, mode="r", _file=None):
         self.path = str(path)
         self.f = _file if _file is not None else _open_file(path, mode)
-        self._datasets = {}
+        self._datasets, self._rows = {}, {}
 
     def _dataset(self, name):
         """The h5py dataset ``particles/rods/<name>``, looked up once (a frame's write touches
@@ -203,30 +203,49 @@ class Trajectory:
         before the step and time that make the frame count.  OSError (ENOSPC) before anything
         is written when the disk has less room than FREE_MARGIN frames and 64 kB (HDF5 left to
         fail mid-write leaves the library unable even to close the file)."""
-        need = FREE_MARGIN * sum(np.asarray(v).nbytes for v in arrays.values()) + 65536
+        rows = []
+        for name, data in arrays.items():
+            row = self._row(name + "/value")
+            rows.append((row, np.array(data, dtype=row.dtype, order="C")))
+        need = FREE_MARGIN * sum(data.nbytes for _, data in rows) + 65536
         if shutil.disk_usage(os.path.dirname(os.path.abspath(self.path))).free < need:
             raise OSError(errno.ENOSPC, f"no space left on the device for the next frame ({need} bytes); "
                                         "free some and resume", self.path)
+        for row, data in rows:
+            if data.shape != row.shape:
+                raise ValueError(f"a row of {row.name} has shape {row.shape} (got {data.shape})")
         k = self.frames
-        for name, data in arrays.items():
-            _append_row(self._dataset(name + "/value"), k, data)
+        for row, data in rows:
+            row.write(k, data)
         self.f.flush()                       # the values are on disk before the step names them
         for name, value in (("position/time", time), ("position/step", step)):
-            _append_row(self._dataset(name), k, value)
+            row = self._row(name)
+            row.write(k, np.array(value, dtype=row.dtype))
         self.f.flush()
 
+    def _row(self, name):
+        """The :class:`_Rows` writer of dataset ``particles/rods/<name>``, made once."""
+        row = self._rows.get(name)
+        if row is None:
+            row = self._rows[name] = _Rows(self._dataset(name))
+        return row
 
-def _append_row(ds, k, data):
-    """Grow ``ds`` to k + 1 rows and write ``data`` (shape ds.shape[1:]) as row k, through
-    HDF5's own write of one hyperslab (h5py's indexing costs about five times as much; a
-    frame of a run writes six rows)."""
-    data = np.array(data, dtype=ds.dtype, order="C")
-    if data.shape != ds.shape[1:]:
-        raise ValueError(f"a row of {ds.name} has shape {ds.shape[1:]} (got {data.shape})")
-    ds.resize(k + 1, axis=0)
-    space = ds.id.get_space()
-    space.select_hyperslab((k,) + (0,) * data.ndim, (1,) + data.shape)
-    ds.id.write(h5py.h5s.create_simple((1,) + data.shape), space, data)
+
+class _Rows:
+    """Writes row k of a dataset that grows along its first axis, through HDF5's own calls
+    (h5py's resize and indexing cost about five times as much; a frame writes six rows)."""
+
+    def __init__(self, ds):
+        self.id, self.name, self.shape, self.dtype = ds.id, ds.name, ds.shape[1:], ds.dtype
+        self.memory = h5py.h5s.create_simple((1,) + self.shape)
+
+    def write(self, k, data):
+        """Grow the dataset to k + 1 rows and write ``data`` (C-ordered, of its dtype and
+        row shape) as row k."""
+        self.id.set_extent((k + 1,) + self.shape)
+        space = self.id.get_space()
+        space.select_hyperslab((k,) + (0,) * len(self.shape), (1,) + self.shape)
+        self.id.write(self.memory, space, data)
 
 
 def read(path):
