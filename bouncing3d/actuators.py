@@ -13,7 +13,7 @@ import numpy as np
 
 from .bullet import G_M_S2, PlateWorld
 from .geometry import quat_mul
-from .observers import END_HEAVY, END_LIGHT, PlateContacts
+from .observers import END_HEAVY, END_LIGHT, PlateContacts, axis_and_centre
 from .rod import Rod
 
 REACH_M = 1e-6     # the restitution is kept up to date while the rod's lowest point is
@@ -33,14 +33,17 @@ class PlateRoughness:
         self.holding = set(range(len(seeds)))      # the rods whose slopes are not empty
 
     def after_step(self, step, t, contacts: PlateContacts):
-        touching = contacts.points
-        for i in sorted(touching):
-            rough_contact(self.world, i, touching[i], contacts.forces[i], self.zc, self.dt,
-                          self.slopes[i], self.rngs[i], self.slope)
-            self.holding.add(i)
-        for i in [i for i in self.holding if i not in touching]:
-            self.slopes[i] = {}
-            self.holding.discard(i)
+        touching, holding = contacts.points, self.holding
+        if touching:
+            forces, slopes, rngs = contacts.forces, self.slopes, self.rngs
+            for i in (sorted(touching) if len(touching) > 1 else touching):
+                rough_contact(self.world, i, touching[i], forces[i], self.zc, self.dt,
+                              slopes[i], rngs[i], self.slope)
+                holding.add(i)
+        if len(holding) > len(touching):
+            for i in [i for i in holding if i not in touching]:
+                self.slopes[i] = {}
+                holding.discard(i)
 
 
 def turn_seed(seed: int) -> np.random.SeedSequence:
@@ -183,7 +186,8 @@ class SpeedDependentRestitution:
         if due is None:
             return
         state, lowest, calendar = self.world.state_tuple, self._lowest, self.due
-        reach, a, dt, now = self.reach, self.g_max, self.dt, self.step
+        reach, a, dt, now, threshold = self.reach, self.g_max, self.dt, self.step, self.threshold
+        last = self.last
         for i in (sorted(due) if len(due) > 1 else due):
             (_, _, pz), vz, bound = lowest(*state(i))
             gap = pz - reach
@@ -193,12 +197,12 @@ class SpeedDependentRestitution:
                     calendar.setdefault(now + wait + 1, []).append(i)
                     continue
             calendar.setdefault(now + 1, []).append(i)
-            if -vz < self.threshold:
+            if -vz < threshold:
                 continue
             e = self.rod.restitution_at(-vz)
-            if abs(e - self.last[i]) > 1e-3:
+            if abs(e - last[i]) > 1e-3:
                 self.world.set_restitution(i, e)
-                self.last[i] = e
+                last[i] = e
 
 
 def roughness_rng(seed: int) -> np.random.Generator:
@@ -224,10 +228,7 @@ def rough_contact(world, i, points, forces, zc, dt, slopes, rng, slope_rad):
     tilted patch stays put).  ``slopes`` (end -> slopes; None for the contact
     the rod was released in) is updated in place.
     """
-    (cx, cy, cz), (x, y, z, w) = world.com_pose_tuple(i)
-    # body z axis (toward the light end) and the geometric centre
-    ux, uy, uz = 2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)
-    gx, gy, gz = cx - ux * zc, cy - uy * zc, cz - uz * zc
+    (ux, uy, uz), (gx, gy, gz) = axis_and_centre(world, i, zc)
     acc = {}                                   # end -> [sum F, sum x, sum y, sum z, n]
     for (px, py, pz), f in zip(points, forces):
         e = END_LIGHT if (px - gx) * ux + (py - gy) * uy + (pz - gz) * uz > 0.0 else END_HEAVY

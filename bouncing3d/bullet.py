@@ -176,6 +176,9 @@ class PlateWorld:
         self.s = float(settings.length_scale)
         self._inertia = rod.inertia_kg_m2()
         self._w = 2 * math.pi * frequency_hz
+        self._g_scaled = -G_M_S2 * self.s                 # [internal length / s^2]
+        self._dt = settings.time_step_s
+        self._half_dt = 0.5 * settings.time_step_s
         self.t_s = 0.0
         self.n_steps = 0
         self.cid = pb.connect(pb.DIRECT)
@@ -323,16 +326,15 @@ class PlateWorld:
     # ------------------------------------------------------------------ drive
     def _set_gravity(self, t_s: float) -> None:
         # same as plate_gravity_m_s2, with math.sin: this runs every step
-        gz = -G_M_S2 * self.s * (1.0 - self.gamma * math.sin(self._w * t_s))
+        gz = self._g_scaled * (1.0 - self.gamma * math.sin(self._w * t_s))
         pb.setGravity(0.0, 0.0, gz, physicsClientId=self.cid)
 
     def step(self) -> None:
         """Advance one time step; gravity is evaluated at the middle of the step."""
-        dt = self.settings.time_step_s
-        self._set_gravity(self.t_s + 0.5 * dt)
+        self._set_gravity(self.t_s + self._half_dt)
         pb.stepSimulation(physicsClientId=self.cid)
         self.n_steps += 1
-        self.t_s = self.n_steps * dt
+        self.t_s = self.n_steps * self._dt
 
     # ------------------------------------------------------------------ state
     def com_pose(self, i: int) -> tuple[np.ndarray, np.ndarray]:
@@ -493,7 +495,8 @@ class PlateWorld:
         points = pb.getContactPoints(bodyA=body, physicsClientId=self.cid) if only \
             else pb.getContactPoints(physicsClientId=self.cid)
         for cp in points:
-            if touching and cp[9] <= 0.0:
+            force = cp[9]
+            if touching and force <= 0.0:
                 continue
             if cp[1] == body:
                 i, p = index.get(cp[2]), cp[6]
@@ -502,7 +505,7 @@ class PlateWorld:
             else:
                 continue
             if i is not None:
-                out.append((i, (p[0] / s, p[1] / s, p[2] / s), cp[8] / s, cp[9] / s))
+                out.append((i, (p[0] / s, p[1] / s, p[2] / s), cp[8] / s, force / s))
         return out
 
     def dynamics_info(self, i: int) -> dict:

@@ -14,10 +14,17 @@ from __future__ import annotations
 import numpy as np
 
 from .bullet import PlateWorld
-from .geometry import rod_axis
 from .rod import Rod
 
 END_LIGHT, END_HEAVY, END_BOTH = 1, -1, 0
+
+
+def axis_and_centre(world: PlateWorld, i: int, zc: float):
+    """(body z axis (toward the light end), geometric centre [m]) of rod i, each a 3-tuple;
+    ``zc`` the axial coordinate of the centre of mass from the centre [m]."""
+    (cx, cy, cz), (x, y, z, w) = world.com_pose_tuple(i)
+    ux, uy, uz = 2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)
+    return (ux, uy, uz), (cx - ux * zc, cy - uy * zc, cz - uz * zc)
 
 
 class PlateContacts:
@@ -28,18 +35,20 @@ class PlateContacts:
     the contact breaking threshold)."""
 
     def __init__(self, world: PlateWorld):
-        self.points, self.forces, self.penetration, self.near = {}, {}, {}, set()
+        points, forces, penetration, near = {}, {}, {}, set()
         for i, point, dist, force in world.plate_manifold():
-            self.near.add(i)
+            near.add(i)
             if force <= 0.0:
                 continue
-            if i in self.points:
-                self.points[i].append(point)
-                self.forces[i].append(force)
+            touching = points.get(i)
+            if touching is None:
+                points[i], forces[i] = [point], [force]
             else:
-                self.points[i], self.forces[i] = [point], [force]
-            if -dist > self.penetration.get(i, 0.0):
-                self.penetration[i] = -dist
+                touching.append(point)
+                forces[i].append(force)
+            if -dist > penetration.get(i, 0.0):
+                penetration[i] = -dist
+        self.points, self.forces, self.penetration, self.near = points, forces, penetration, near
 
 
 class Penetration:
@@ -71,22 +80,27 @@ class Impacts:
         self.dt = world.settings.time_step_s
 
     def after_step(self, step, t, contacts: PlateContacts):
-        if contacts.points.keys() == self.touching:
+        points = contacts.points
+        if points.keys() == self.touching:
             return
-        now = set(contacts.points)
+        now = set(points)
         for i in now - self.touching:
             if i not in self.settled:
                 self.settled.add(i)
                 continue
-            c, q = self.world.com_pose(i)
-            u = rod_axis(q)
-            s = (np.asarray(contacts.points[i]) - (c - u * self.zc)) @ u
-            end = END_LIGHT if np.all(s > 0) else END_HEAVY if np.all(s < 0) else END_BOTH
-            self.impacts[i].append((t, (self.omega * t) % (2 * np.pi), end, t - self.last_contact_t[i]))
+            self.impacts[i].append((t, (self.omega * t) % (2 * np.pi), self._end(i, points[i]),
+                                    t - self.last_contact_t[i]))
         for i in self.touching - now:
             self.liftoffs[i].append(t)
             self.last_contact_t[i] = t - self.dt
         self.touching = now
+
+    def _end(self, i, points):
+        """Which end of rod i the contact ``points`` [m] are on: the signs of their axial
+        coordinates from the geometric centre."""
+        (ux, uy, uz), (gx, gy, gz) = axis_and_centre(self.world, i, self.zc)
+        s = [(px - gx) * ux + (py - gy) * uy + (pz - gz) * uz for px, py, pz in points]
+        return END_LIGHT if min(s) > 0 else END_HEAVY if max(s) < 0 else END_BOTH
 
 
 class WallContacts:

@@ -266,15 +266,17 @@ def simulate(config: RunConfig, progress=None) -> list[RunResult]:
         roughness = PlateRoughness(world, rod, config.seeds) if rod.roughness_slope_rad > 0 else None
         # after each step, in this order: the records of the step, the actuators (which change
         # the world), the records of the state they leave
-        after_step = [o for o in (depth, impacts, roughness, turns, walls, pair, track) if o is not None]
-        chunk = max(1, n_steps // 200)
+        after_step = [o.after_step for o in (depth, impacts, roughness, turns, walls, pair, track)
+                      if o is not None]
+        before_step, world_step = restitution.before_step, world.step
+        chunk = max(1, n_steps // 200) if progress is not None else n_steps + 1
         for step in range(1, n_steps + 1):
-            restitution.before_step()
-            world.step()
-            contacts = PlateContacts(world)
-            for o in after_step:
-                o.after_step(step, world.t_s, contacts)
-            if progress is not None and step % chunk == 0:
+            before_step()
+            world_step()
+            contacts, t = PlateContacts(world), world.t_s
+            for record in after_step:
+                record(step, t, contacts)
+            if step % chunk == 0:
                 progress(chunk * dt)
     wall = time.perf_counter() - t0
     com, quat = track.com, track.quat

@@ -32,6 +32,10 @@ class ScriptedWorld:
     def com_pose(self, i):
         return self.poses[i]
 
+    def com_pose_tuple(self, i):
+        c, q = self.poses[i]
+        return tuple(c), tuple(q)
+
     def rod_gap_m(self, i, j, cap):
         assert (i, j) == (0, 1), "the pair gap is that of rods 0 and 1"
         return min(self.gap, cap)
