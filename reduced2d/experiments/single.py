@@ -69,15 +69,19 @@ def _gauss_legendre(n_nodes):
     return x, w
 
 
+@lru_cache(maxsize=64)
 def _phase_nodes(taus, noise_time, n_nodes):
     """Gauss-Legendre nodes c (n_t, 2 n) and weights (n_t, 2 n) summing to 1 for the noise
-    phase c uniform in [0, tau_xi), split where a block edge crosses the interval's end."""
+    phase c uniform in [0, tau_xi), split where a block edge crosses the interval's end;
+    ``taus`` a tuple. Computed once per arguments (read-only): a fit asks for the same ones
+    thousands of times."""
     x, w = _gauss_legendre(int(n_nodes))
-    split = np.mod(-taus, noise_time)[:, None]
+    split = np.mod(-np.array(taus), noise_time)[:, None]
     lo = [np.zeros_like(split), split]
     hi = [split, np.full_like(split, noise_time)]
     nodes = np.concatenate([a + (b - a) * (x + 1) / 2 for a, b in zip(lo, hi)], axis=1)
     weights = np.concatenate([(b - a) * w / 2 for a, b in zip(lo, hi)], axis=1) / noise_time
+    nodes.flags.writeable = weights.flags.writeable = False
     return nodes, weights
 
 
@@ -102,13 +106,15 @@ def stationary_phase_variances(variance, rate, noise_time, taus, n_nodes=16):
     taus = np.atleast_1d(np.asarray(taus, dtype=float))
     if np.any(taus <= 0):
         raise ValueError("taus must all be > 0")
-    c, wts = _phase_nodes(taus, tx, n_nodes)
+    c, wts = _phase_nodes(tuple(taus.tolist()), tx, n_nodes)
     tau = taus[:, None, None]
     em = -np.expm1(-a * tau)                          # 1 - exp(-a tau)
+    a2 = a ** 2
+    em_a2, e_tau = em / a2, np.exp(-a * tau)
 
     def prim_pos(s):                                  # P(s) for s >= 0
         s = np.minimum(s, tau)
-        return em / a ** 2 + s / a - (np.exp(-a * (tau - s)) - np.exp(-a * tau)) / a ** 2
+        return em_a2 + s / a - (np.exp(-a * (tau - s)) - e_tau) / a2
 
     n_blocks = int(np.ceil((taus.max() + tx) / tx)) + 1
     k = np.arange(n_blocks)[None, None, :]
@@ -116,14 +122,14 @@ def stationary_phase_variances(variance, rate, noise_time, taus, n_nodes=16):
     # block k is [e0 + k tx, e0 + (k + 1) tx]; the first one straddles s = 0
     starts = e0 + k * tx
     ends = starts + tx
-    p_start = np.where(starts <= 0, np.exp(a * np.minimum(starts, 0)) * em / a ** 2,
+    p_start = np.where(starts <= 0, np.exp(a * np.minimum(starts, 0)) * em / a2,
                        prim_pos(np.maximum(starts, 0)))
     p_end = prim_pos(np.maximum(ends, 0))
     inside = np.sum((p_end - p_start) ** 2, axis=2)
     # blocks ending at e0 - j tx (j >= 0), entirely before 0: geometric series
-    before = (em[:, :, 0] / a ** 2) ** 2 * (-np.expm1(-a * tx)) ** 2 * np.exp(-2 * a * c) \
+    before = (em[:, :, 0] / a2) ** 2 * (-np.expm1(-a * tx)) ** 2 * np.exp(-2 * a * c) \
         / (-np.expm1(-2 * a * tx))
-    return wts, variance * (inside + before)
+    return wts.copy(), variance * (inside + before)
 
 
 def stationary_axial_moments(model: ModelParams, taus, n_nodes=16):
