@@ -41,14 +41,15 @@ def rectangles_overlap(p, u, a, b, q, w, clearance=0.0):
     (across) overlaps each of the same-sized rectangles q, w (M, 2), closer than ``clearance``
     (separating axes: two convex shapes are apart when their projections on one of the four
     side normals are)."""
-    n = np.array([-u[1], u[0]])
-    wn = np.stack([-w[:, 1], w[:, 0]], axis=1)
-    d = q - p
-    apart = np.zeros(len(q), bool)
-    for axis in (np.broadcast_to(u, w.shape), np.broadcast_to(n, w.shape), w, wn):
-        mine = a * np.abs(np.einsum("ij,j->i", axis, u)) + b * np.abs(np.einsum("ij,j->i", axis, n))
-        theirs = a * np.abs(np.einsum("ij,ij->i", axis, w)) + b * np.abs(np.einsum("ij,ij->i", axis, wn))
-        apart |= np.abs(np.einsum("ij,ij->i", axis, d)) >= mine + theirs + clearance
+    ux, uy = u[0], u[1]
+    wx, wy, dx, dy = w[:, 0], w[:, 1], q[:, 0] - p[0], q[:, 1] - p[1]
+    # the four axes: u, its normal n = (-uy, ux), w, its normal (-wy, wx)
+    uw, nw = wx * ux + wy * uy, wx * -uy + wy * ux          # w . u, w . n
+    along_d, across_d = dx * ux + dy * uy, dx * -uy + dy * ux
+    apart = np.abs(along_d) >= a + (a * np.abs(uw) + b * np.abs(nw)) + clearance
+    apart |= np.abs(across_d) >= b + (a * np.abs(nw) + b * np.abs(uw)) + clearance
+    apart |= np.abs(wx * dx + wy * dy) >= (a * np.abs(uw) + b * np.abs(nw)) + a + clearance
+    apart |= np.abs(-wy * dx + wx * dy) >= (a * np.abs(nw) + b * np.abs(uw)) + b + clearance
     return ~apart
 
 

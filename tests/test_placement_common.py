@@ -11,16 +11,21 @@ def _rng():
 
 
 def test_segment_distances_against_sampled_points():
+    """Against the least distance from 801 points along each segment to the other one (the
+    distance of a point to a segment: its projection clamped to the segment)."""
     rng = _rng()
+    s = np.linspace(-1, 1, 801)
+
+    def from_points(points, c, v, half):
+        t = np.clip((points - c) @ v, -half, half)
+        return np.min(np.linalg.norm(points - (c + t[:, None] * v), axis=1))
     for _ in range(200):
         p, q = rng.uniform(-2, 2, 2), rng.uniform(-2, 2, (1, 2))
         a, b = rng.uniform(0, 2 * np.pi, 2)
         u, w = np.array([np.cos(a), np.sin(a)]), np.array([[np.cos(b), np.sin(b)]])
         h, k = rng.uniform(0.1, 1.5), rng.uniform(0.1, 1.5)
-        s = np.linspace(-1, 1, 801)
-        on_a = p + (h * s)[:, None] * u
-        on_b = q[0] + (k * s)[:, None] * w[0]
-        brute = np.min(np.linalg.norm(on_a[:, None] - on_b[None], axis=-1))
+        brute = min(from_points(p + (h * s)[:, None] * u, q[0], w[0], k),
+                    from_points(q[0] + (k * s)[:, None] * w[0], p, u, h))
         got = segment_distances(p, u, h, q, w, k)[0]
         assert got <= brute + 1e-12 and brute - got < 3e-3 * (h + k)
 
