@@ -9,7 +9,7 @@ import pytest
 
 from rods_common.h5md import read
 
-RUN = ["--n", "200", "--radius", "20", "--t-end", "400", "--no-progress", "--no-figures"]
+RUN = ["--n", "200", "--radius", "20", "--t-end", "150", "--no-progress", "--no-figures"]   # 151 frames: 1.4 MB
 
 
 def _mount(folder, size):
@@ -43,6 +43,6 @@ def test_a_full_disk_stops_the_run_in_one_line_and_it_resumes_bit_identical(smal
     whole = _collective("run", *RUN, "--out", str(tmp_path / "whole.h5"))
     assert whole.returncode == 0, whole.stderr
     a, b = read(out), read(tmp_path / "whole.h5")
-    assert a["time"].size == b["time"].size == 401
+    assert a["time"].size == b["time"].size == 151
     for key in ("step", "time", "position", "velocity", "angle", "angular_velocity"):
         np.testing.assert_array_equal(a[key], b[key])

@@ -22,7 +22,14 @@ def _start(args, cwd):
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 
 
-def _kill(proc):
+def _kill(proc, after_s=0.0):
+    """SIGKILL the process group of ``proc`` ``after_s`` seconds from now, or not at all if it
+    has ended by then."""
+    try:
+        proc.wait(timeout=after_s)
+        return
+    except subprocess.TimeoutExpired:
+        pass
     try:
         os.killpg(proc.pid, signal.SIGKILL)
     except ProcessLookupError:
@@ -54,10 +61,9 @@ def test_killed_3d_sweep_keeps_its_runs_and_resumes_to_the_same_runs(tmp_path):
             deadline = time.time() + 300           # slow the machine is at starting up
             while time.time() < deadline and _completed(cut) == 0 and proc.poll() is None:
                 time.sleep(0.05)
-            time.sleep(rng.uniform(0.0, 0.5))
+            _kill(proc, rng.uniform(0.0, 0.5))
         else:
-            time.sleep(rng.uniform(2.5, 5.0))
-        _kill(proc)
+            _kill(proc, rng.uniform(2.5, 5.0))
         kept.append(len(io.completed(str(cut))))
         _, runs = io.read(str(cut))               # reads, whatever the moment
         for gamma, rs in runs.items():

@@ -116,9 +116,11 @@ def test_many_sigkills_at_random_moments_leave_a_readable_file_and_resume_bit_id
             cmd = ["run", *KILL_ARGS, "--out", str(cut), "--overwrite"]
         proc = subprocess.Popen([sys.executable, "-m", "reduced2d", *cmd],
                                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        time.sleep(rng.uniform(0.25, 1.0) * wall_s)
-        proc.send_signal(signal.SIGKILL)
-        proc.wait()
+        try:                                        # killed then, unless it has ended
+            proc.wait(timeout=rng.uniform(0.25, 1.0) * wall_s)
+        except subprocess.TimeoutExpired:
+            proc.send_signal(signal.SIGKILL)
+            proc.wait()
         if not os.path.exists(cut):
             continue
         partial = _arrays(cut)                      # must read, whatever the moment
