@@ -172,6 +172,7 @@ class MujocoPlateWorld:
         self._body = [mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, f"rod{k}") for k in self.rods]
         self._restitution = [rod.restitution_at(rod.restitution_ref_speed_m_s)] * len(poses)
         self._wanted = list(self._restitution)
+        self._pending = set()              # the rods whose wanted restitution is not yet set
         self._in_contact: set = set()
         self._pushed = False
         self._inertia = rod.inertia_kg_m2()
@@ -182,11 +183,11 @@ class MujocoPlateWorld:
         """Advance one time step; gravity is evaluated at the middle of the step.  Pending
         restitutions of rods out of contact are set first; forces of :meth:`apply_force` act
         in this step only."""
-        for i in self.rods:
-            if self._wanted[i] != self._restitution[i] and i not in self._in_contact:
-                self.model.pair_solref[i] = contact_reference(self._wanted[i], self.settings.contact_time_s,
-                                                               self.settings.time_step_s)
-                self._restitution[i] = self._wanted[i]
+        for i in [i for i in self._pending if i not in self._in_contact]:
+            self.model.pair_solref[i] = contact_reference(self._wanted[i], self.settings.contact_time_s,
+                                                           self.settings.time_step_s)
+            self._restitution[i] = self._wanted[i]
+            self._pending.discard(i)
         dt = self.settings.time_step_s
         self.model.opt.gravity[2] = -G_M_S2 * (1.0 - self.gamma * math.sin(self._w * (self.t_s + 0.5 * dt)))
         mujoco.mj_step(self.model, self.data)
@@ -195,8 +196,8 @@ class MujocoPlateWorld:
             self._pushed = False
         self.n_steps += 1
         self.t_s = self.n_steps * dt
-        c = self.data.contact
-        self._in_contact = {self._geom_rod[g] for g in self._rod_geoms(c.geom[: self.data.ncon])}
+        n = self.data.ncon
+        self._in_contact = {self._geom_rod[g] for g in self._rod_geoms(self.data.contact.geom[:n])} if n else set()
 
     # ------------------------------------------------------------------ state
     def com_pose(self, i: int):
@@ -214,8 +215,8 @@ class MujocoPlateWorld:
         return v[:3].copy(), _matrix(self.com_pose_tuple(i)[1]) @ v[3:]
 
     def velocity_tuple(self, i: int):
-        v, w = self.velocity(i)
-        return tuple(float(x) for x in v), tuple(float(x) for x in w)
+        (vx, vy, vz), (wx, wy, wz) = self.velocity(i)
+        return (float(vx), float(vy), float(vz)), (float(wx), float(wy), float(wz))
 
     def state_tuple(self, i: int):
         """(centre of mass [m], quaternion (x, y, z, w), velocity [m/s], angular velocity
@@ -231,6 +232,10 @@ class MujocoPlateWorld:
         """Rod i's restitution from its next contact on: set before the next step if the rod
         is out of contact, else when its contact has ended (a contact keeps its damping)."""
         self._wanted[i] = float(restitution)
+        if self._wanted[i] != self._restitution[i]:
+            self._pending.add(i)
+        else:
+            self._pending.discard(i)
 
     def apply_force(self, i: int, point_m, force_n) -> None:
         """Apply a force [N] (3,) at ``point_m`` [m] (3,) to rod i during the next step only."""
