@@ -16,6 +16,9 @@ from reduced2d.experiments.single import free_rod_tracks
 from calibration import model
 from helpers import names
 
+# one worker runs the module, so its module fixture is made (and its kernels compiled) once
+pytestmark = pytest.mark.xdist_group("calibration_cli")
+
 TRUE = {2.0: {"drive_mean": 0.06, "drive_variance": 0.02, "friction": 1.0},
         3.0: {"drive_mean": 0.09, "drive_variance": 0.05, "friction": 0.8}}
 TAUS = "0.005,0.015,0.03,0.06,0.15,0.3,0.6"      # s

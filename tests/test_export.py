@@ -8,6 +8,9 @@ from reduced2d import trajectory
 from reduced2d.analysis import NearestNeighbourOrder
 from reduced2d.export import heading_from_quaternions, orientation_quaternions, rod_shape
 
+# one worker runs the module, so its module fixture is made (and its kernels compiled) once
+pytestmark = pytest.mark.xdist_group("export")
+
 gsd_hoomd = pytest.importorskip("gsd.hoomd")
 
 

@@ -9,6 +9,9 @@ from reduced2d import figures
 from reduced2d.analysis import rod_area
 from reduced2d.params import ParameterError
 
+# one worker runs the module, so its module fixture is made (and its kernels compiled) once
+pytestmark = pytest.mark.xdist_group("figures")
+
 MODEL = {"n_rods": 3, "radius": 10.0, "aspect_ratio": 2.0, "drive_mean": 0.25, "drive_variance": 0.16}
 
 

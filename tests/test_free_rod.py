@@ -5,6 +5,9 @@ import pytest
 from reduced2d.params import ModelParams, RunParams
 from reduced2d.experiments.single import axial_displacement_moments, free_rod_tracks
 
+# one worker runs the module, so its module fixture is made (and its kernels compiled) once
+pytestmark = pytest.mark.xdist_group("free_rod")
+
 MODEL = ModelParams(drive_mean=0.25, drive_variance=0.16, noise_time=0.6, friction=5.0)
 N_RODS = 4000
 

@@ -14,6 +14,9 @@ from reduced2d.params import ModelParams, RunParams
 from reduced2d.simulation import Simulation, coefficients
 from reduced2d.state import initial_state
 
+# one worker runs the module, so its module fixture is made (and its kernels compiled) once
+pytestmark = pytest.mark.xdist_group("kernel_engine")
+
 
 @pytest.fixture(scope="module")
 def dense():

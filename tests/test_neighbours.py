@@ -9,6 +9,9 @@ from reduced2d.params import ModelParams, RunParams
 from reduced2d.simulation import SERIAL_BELOW, Simulation, coefficients
 from reduced2d.state import initial_state
 
+# one worker runs the module, so its module fixture is made (and its kernels compiled) once
+pytestmark = pytest.mark.xdist_group("neighbours")
+
 
 def test_neighbour_list_equals_brute_force():
     rng = np.random.default_rng(0)

@@ -15,6 +15,9 @@ from reproduction.cli import main as reproduce
 
 from helpers import names, tiny_plan
 
+# one worker runs the module, so its module fixture is made (and its kernels compiled) once
+pytestmark = pytest.mark.xdist_group("refusals")
+
 
 def _refused(capsys, main, argv, word):
     assert main(argv) == 2, argv
