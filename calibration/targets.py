@@ -9,6 +9,7 @@ and second moments so that pooled statistics of any resample of seeds are cheap.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -34,6 +35,11 @@ class Tracks:
     @property
     def n(self) -> int:
         return len(self.positions)
+
+    @cached_property
+    def axes(self) -> list:
+        """:func:`axes` of every rod's headings, made once for all lags."""
+        return [axes(h) for h in self.headings]
 
     def subset(self, idx) -> "Tracks":
         """The rods ``idx`` only."""
@@ -73,20 +79,30 @@ def from_free_rods(times, positions, angles) -> Tracks:
                   list(range(positions.shape[1])))
 
 
-def displacements(pos, head, lag: int):
-    """(parallel (S-lag,), perpendicular (S-lag,), heading change (S-lag,)) over ``lag`` frames."""
+def axes(head):
+    """(cos, sin) of the headings ``head`` (S,): the axis of every frame, (S,) each, made once
+    for all the lags of a track."""
+    return np.cos(head), np.sin(head)
+
+
+def displacements(pos, head, lag: int, axis=None):
+    """(parallel (S-lag,), perpendicular (S-lag,), heading change (S-lag,)) over ``lag`` frames;
+    ``axis`` the track's :func:`axes` if already made."""
     d = pos[lag:] - pos[:-lag]
-    c, s = np.cos(head[:-lag]), np.sin(head[:-lag])
+    c, s = axes(head) if axis is None else axis
+    c, s = c[:-lag], s[:-lag]
     return d[:, 0] * c + d[:, 1] * s, d[:, 1] * c - d[:, 0] * s, head[lag:] - head[:-lag]
 
 
-def sideways_path(pos, head) -> np.ndarray:
+def sideways_path(pos, head, axis=None) -> np.ndarray:
     """Distance travelled across the moving axis [d], (S,) from 0: the sum of each frame's
     displacement resolved across the axis at that frame's start.  Its change over a lag
     is the perpendicular displacement of a rod whose axis is held fixed, the quantity the
-    fixed-axis formula with the friction across the axis describes at every lag."""
+    fixed-axis formula with the friction across the axis describes at every lag.  ``axis``
+    the track's :func:`axes` if already made."""
     d = np.diff(pos, axis=0)
-    step = d[:, 1] * np.cos(head[:-1]) - d[:, 0] * np.sin(head[:-1])
+    c, s = axes(head) if axis is None else axis
+    step = d[:, 1] * c[:-1] - d[:, 0] * s[:-1]
     return np.concatenate([[0.0], np.cumsum(step)])
 
 
@@ -158,10 +174,10 @@ def seed_moments(tracks: Tracks, taus, jump_tau: float | None = None) -> SeedMom
     lags = tracks.lags(taus)
     shape = (tracks.n, len(lags))
     out = {k: np.zeros(shape) for k in SUMS}
-    for i, (p, h) in enumerate(zip(tracks.positions, tracks.headings)):
-        path = sideways_path(p, h)
+    for i, (p, h, axis) in enumerate(zip(tracks.positions, tracks.headings, tracks.axes)):
+        path = sideways_path(p, h, axis)
         for j, lag in enumerate(lags):
-            a, b, t = displacements(p, h, int(lag))
+            a, b, t = displacements(p, h, int(lag), axis)
             out["count"][i, j] = a.size
             out["par1"][i, j], out["par2"][i, j] = a.sum(), (a * a).sum()
             out["perp1"][i, j], out["perp2"][i, j] = b.sum(), (b * b).sum()
@@ -187,7 +203,8 @@ def pooled(tracks: Tracks, lag: int, channel: str = "parallel") -> np.ndarray:
 
 def pooled_channels(tracks: Tracks, lag: int) -> dict:
     """:func:`pooled` of every channel at once, {channel: (n,)} (one pass over the tracks)."""
-    parts = [displacements(p, h, int(lag)) for p, h in zip(tracks.positions, tracks.headings)]
+    parts = [displacements(p, h, int(lag), axis)
+             for p, h, axis in zip(tracks.positions, tracks.headings, tracks.axes)]
     return {ch: np.concatenate([d[k] for d in parts]) for k, ch in enumerate(CHANNELS)}
 
 
@@ -195,8 +212,8 @@ def pooled_sideways(tracks: Tracks, lag: int) -> np.ndarray:
     """All changes of the sideways path (``sideways_path``) over ``lag`` frames, every seed
     pooled (n,) [d]."""
     out = []
-    for p, h in zip(tracks.positions, tracks.headings):
-        path = sideways_path(p, h)
+    for p, h, axis in zip(tracks.positions, tracks.headings, tracks.axes):
+        path = sideways_path(p, h, axis)
         out.append(path[int(lag):] - path[:-int(lag)])
     return np.concatenate(out)
 
