@@ -217,24 +217,33 @@ def measure(positions, theta, times, radius, aspect_ratio, from_time=None, tau=N
         c = correlation(per_start, idx)
         return contact_decay_length(centres[:c.size], c)
 
+    done = {}
+
+    def once(name, compute, idx):
+        """compute(idx), computed once per name and set of starts (a scalar and its excess
+        over the null ask for the same ones)."""
+        key = (name, np.asarray(idx).tobytes())
+        if key not in done:
+            done[key] = compute(idx)
+        return done[key]
+
     def alignment(idx):
-        return VelocityOrientationAngle(box).compute(dpos[idx], dvel[idx], dth[idx], radius)
+        return once("alignment", lambda i: VelocityOrientationAngle(box).compute(dpos[i], dvel[i], dth[i], radius),
+                    idx)
+
+    def coherent(idx):
+        return once("coherence", lambda i: box_coherence(dpos[i], dvel[i], radius, box), idx)
 
     def swirl(idx):
         field = BoxVelocityField(box).compute(dpos[idx], dvel[idx], radius)
         speed2 = np.nanmean(np.sum(field.velocity ** 2, axis=-1))
         return field.enstrophy * box ** 2 / speed2
 
-    nulls = {}
-
     def shuffled_mean(statistic, idx):
         """Mean of statistic(positions, velocities, angles) over SHUFFLES permutations of the
         velocities among the rods of each start frame in ``idx`` (a fixed stream: the same null
         on every call, so it is computed once per statistic and set of starts)."""
-        key = (statistic.__name__, np.asarray(idx).tobytes())
-        if key not in nulls:
-            nulls[key] = _shuffled(statistic, idx)
-        return nulls[key]
+        return once("null of " + statistic.__name__, lambda i: _shuffled(statistic, i), idx)
 
     def _shuffled(statistic, idx):
         rng = np.random.default_rng(0)
@@ -295,14 +304,12 @@ def measure(positions, theta, times, radius, aspect_ratio, from_time=None, tau=N
                                                       np.arange(len(short_starts)), sblocks),
         "velocity_orientation_mean_cos": value_and_error(lambda i: alignment(i).mean_cos, every_start, vblocks),
         "velocity_orientation_peak": {"value": angle.peak, "error": 0.5 * (angle.edges[1] - angle.edges[0])},
-        "swirl_coherence": value_and_error(lambda i: box_coherence(dpos[i], dvel[i], radius, box),
-                                           every_start, vblocks),
+        "swirl_coherence": value_and_error(coherent, every_start, vblocks),
         "swirl_null": value_and_error(lambda i: shuffled_mean(coherence, i), every_start, vblocks),
-        "swirl_excess": value_and_error(lambda i: coherence(dpos[i], dvel[i], None) - shuffled_mean(coherence, i),
-                                        every_start, vblocks),
+        "swirl_excess": value_and_error(lambda i: coherent(i) - shuffled_mean(coherence, i), every_start, vblocks),
         "velocity_orientation_null": value_and_error(lambda i: shuffled_mean(mean_cos, i), every_start, vblocks),
         "velocity_orientation_excess": value_and_error(
-            lambda i: mean_cos(dpos[i], dvel[i], dth[i]) - shuffled_mean(mean_cos, i), every_start, vblocks),
+            lambda i: alignment(i).mean_cos - shuffled_mean(mean_cos, i), every_start, vblocks),
         "swirl_enstrophy": value_and_error(swirl, every_start, vblocks),
         "mean_speed": {"value": float(speed.mean()), "error": np.nan},
     }
