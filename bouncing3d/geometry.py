@@ -23,12 +23,16 @@ def quat_mul(a, b):
                      aw * bw - ax * bx - ay * by - az * bz], axis=-1)
 
 
-def heading_quaternion(heading_rad: float) -> np.ndarray:
+def heading_quaternion(heading_rad) -> np.ndarray:
     """Quaternion (x,y,z,w) turning the body z axis to the horizontal direction
-    (cos h, sin h, 0): a quarter turn about y, then h about z."""
+    (cos h, sin h, 0): a quarter turn about y, then h about z.  ``heading_rad`` a number,
+    or an array (...,) giving (..., 4)."""
     qy = np.array([0.0, np.sin(np.pi / 4), 0.0, np.cos(np.pi / 4)])
-    qz = np.array([0.0, 0.0, np.sin(heading_rad / 2), np.cos(heading_rad / 2)])
-    return quat_mul(qz, qy)
+    half = np.asarray(heading_rad, float) / 2
+    if half.ndim == 0:
+        return quat_mul(np.array([0.0, 0.0, np.sin(half), np.cos(half)]), qy)
+    zero = np.zeros_like(half)
+    return quat_mul(np.stack([zero, zero, np.sin(half), np.cos(half)], axis=-1), qy)
 
 
 def rod_axis(quat) -> np.ndarray:

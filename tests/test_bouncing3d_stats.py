@@ -15,7 +15,7 @@ def track(n=4001, dt=0.005, v_par=0.01, v_perp=0.002, heading=None, seed=0):
     step = (v_par * u + v_perp * nperp) * dt
     com = np.zeros((n, 3))
     com[1:, :2] = np.cumsum(step[:-1], 0)
-    quat = np.array([heading_quaternion(x) for x in h])
+    quat = heading_quaternion(h)
     return t, com, quat
 
 
@@ -23,6 +23,8 @@ def test_axis_and_heading_of_quaternions():
     for h in (0.0, 1.0, -2.5):
         u = stats.rod_axis(heading_quaternion(h))
         np.testing.assert_allclose(u, [np.cos(h), np.sin(h), 0.0], atol=1e-12)
+    many = np.random.default_rng(1).uniform(-20.0, 20.0, 1000)       # an array: each one's bits
+    assert np.array_equal(heading_quaternion(many), np.array([heading_quaternion(float(h)) for h in many]))
     _, q = initial_pose(Rod(), 0.3, 0.2)
     u = stats.rod_axis(q)
     assert np.degrees(np.arcsin(u[2])) == pytest.approx(np.degrees(0.2))   # light end up
@@ -86,14 +88,13 @@ def test_heading_change_statistics_separate_gaussian_part_and_jumps():
     steps[jumps] += np.pi * rng.choice([-1.0, 1.0], jumps.sum())
     h = np.concatenate([[0.0], np.cumsum(steps)])
     t = np.arange(n) * dt
-    quat = np.array([heading_quaternion(x) for x in h])
+    quat = heading_quaternion(h)
     out = stats.heading_change_stats(t, quat, 0.1)
     assert out["sigma_rad"] == pytest.approx(np.sqrt(2 * D * 0.1), rel=0.05)
     # an interval of 0.1 s holds a jump with probability 1 - exp(-0.05): rate ~ 0.49/s
     assert out["jump_rate_hz"] == pytest.approx((1 - np.exp(-rate * 0.1)) / 0.1, rel=0.1)
     assert out["std_rad"] > 3 * out["sigma_rad"]
-    smooth = stats.heading_change_stats(t, np.array([heading_quaternion(x) for x in
-                                                     np.cumsum(np.where(jumps, 0.0, steps))]), 0.1)
+    smooth = stats.heading_change_stats(t, heading_quaternion(np.cumsum(np.where(jumps, 0.0, steps))), 0.1)
     assert smooth["jump_rate_hz"] == 0.0
 
 
@@ -162,7 +163,7 @@ def test_random_phase_spread_has_its_two_analytic_limits():
 # ---------------------------------------------------------------- exact values of small tracks
 
 def _quats(h):
-    return np.array([heading_quaternion(x) for x in h])
+    return heading_quaternion(h)
 
 
 def test_displacements_take_every_lag_from_one_to_the_last_frame_and_refuse_others():

@@ -25,7 +25,7 @@ TAUS = "0.005,0.015,0.03,0.06,0.15,0.3,0.6"      # s
 
 
 def _quats(h):
-    return np.array([heading_quaternion(x) for x in h])
+    return heading_quaternion(h)
 
 
 @functools.lru_cache(maxsize=None)
