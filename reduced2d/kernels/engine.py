@@ -87,21 +87,21 @@ def _block(g, out, nb, h, reach2, stiffness, damping, mu, tangential):
 
 
 @jit_serial
-def _pair_pass_chunk(body, first, second, to_a, to_b, bounds, coef, inc, c):
-    """Pass (1), chunk c covering pairs ``bounds[c]:bounds[c+1]``: for pair m of slots
-    a = ``first[m]`` (smaller original index) and b = ``second[m]``, the force on a and the
-    torque on a go to ``inc[to_a[m]]``, the force on b (its negative) and the torque on b to
-    ``inc[to_b[m]]``."""
+def _pair_pass_chunk(body, first, second, to_a, to_b, lo, hi, coef, inc):
+    """Pass (1) for the pairs ``lo:hi``: for pair m of slots a = ``first[m]`` (smaller
+    original index) and b = ``second[m]``, the force on a and the torque on a go to
+    ``inc[to_a[m]]``, the force on b (its negative) and the torque on b to ``inc[to_b[m]]``."""
     h = coef[C_HALF_CORE]
-    _pair_chunk(body, first, second, to_a, to_b, bounds[c], bounds[c + 1], h, (2.0 * h + 1.0) ** 2,
+    _pair_chunk(body, first, second, to_a, to_b, lo, hi, h, (2.0 * h + 1.0) ** 2,
                 coef[C_STIFFNESS], coef[C_DAMPING], coef[C_MU], coef[C_TANGENTIAL], inc)
 
 
 @jit_parallel
 def pair_forces(body, first, second, to_a, to_b, bounds, coef, inc):
-    """Pass (1) over every chunk of ``bounds`` (:func:`_pair_pass_chunk`), in parallel."""
+    """Pass (1) over every chunk ``bounds[c]:bounds[c+1]`` (:func:`_pair_pass_chunk`), in
+    parallel."""
     for c in prange(bounds.shape[0] - 1):
-        _pair_pass_chunk(body, first, second, to_a, to_b, bounds, coef, inc, c)
+        _pair_pass_chunk(body, first, second, to_a, to_b, bounds[c], bounds[c + 1], coef, inc)
 
 
 @jit_serial
@@ -374,13 +374,14 @@ def advance(pos, vel, theta, omega, noise, coef, n_steps, contacts, nlist, n_chu
     moved = np.zeros(n_chunks)
     for _ in range(n_steps):
         # one chunk: its passes called directly, not through a parallel region (whose entry
-        # costs about 2 us a step, as much as the step of 200 free rods)
+        # costs about 2 us a step, as much as the step of 200 free rods); with the bounds the
+        # parallel passes give them (not constants), so that each chunk function is compiled once
         if contacts and n_chunks == 1:
-            _pair_pass_chunk(body, first, second, to_a, to_b, pair_bounds, coef, inc, 0)
+            _pair_pass_chunk(body, first, second, to_a, to_b, pair_bounds[0], pair_bounds[1], coef, inc)
         elif contacts:
             pair_forces(body, first, second, to_a, to_b, pair_bounds, coef, inc)
         if n_chunks == 1:
-            moved[0] = _rod_chunk(body, noise_s, ref, coef, inc_start, inc, contacts, 0, n)
+            moved[0] = _rod_chunk(body, noise_s, ref, coef, inc_start, inc, contacts, rod_bounds[0], rod_bounds[1])
         else:
             rod_pass(body, noise_s, ref, coef, inc_start, inc, contacts, rod_bounds, moved)
         if contacts and moved.max() > 0.5 * skin:
