@@ -148,10 +148,10 @@ def neighbour_list(pos, cutoff):
         xy[s, 0] = pos[src[s], 0]
         xy[s, 1] = pos[src[s], 1]
     slot_start = np.zeros(n + 1, np.int64)
-    found = np.empty(0, np.int64)
+    found = np.empty(0, np.int32)            # slots, as the engine's list holds them: one scan compiled
     scan_cells(xy, perm, cell, cell_start, g[4], g[5], cutoff * cutoff, False, slot_start, found)
     slot_start = np.cumsum(slot_start)
-    found = np.empty(slot_start[n], np.int64)
+    found = np.empty(slot_start[n], np.int32)
     scan_cells(xy, perm, cell, cell_start, g[4], g[5], cutoff * cutoff, True, slot_start, found)
     row_start = np.zeros(n + 1, np.int64)
     for s in range(n):
