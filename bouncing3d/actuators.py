@@ -69,8 +69,9 @@ class FrameTurns:
         self.rngs = [np.random.default_rng(turn_seed(s)) for s in seeds]
         self.psi = [0.0] * len(seeds)
         self.armed = [False] * len(seeds)
-        self.recorded_at = [world.com_pose(i)[0] for i in range(len(seeds))]
-        self.world_at = [p.copy() for p in self.recorded_at]
+        # positions [m] as 3-tuples of floats (the per-frame pose works on plain floats)
+        self.recorded_at = [world.com_pose_tuple(i)[0] for i in range(len(seeds))]
+        self.world_at = list(self.recorded_at)
 
     def after_step(self, step, t, contacts: PlateContacts) -> None:
         """The rods touching are those that carried a plate contact force in this step; the
@@ -92,22 +93,23 @@ class FrameTurns:
 
     def _turn(self, group, rng) -> None:
         angle = float(rng.uniform(0.0, 2 * math.pi))
-        recorded = [self.pose(i)[0] for i in group]
+        recorded = [tuple(self.pose(i)[0].tolist()) for i in group]
         self.world.turn_rods_about_vertical(group, angle)
         for i, r in zip(group, recorded):
             self.recorded_at[i] = r
-            self.world_at[i] = self.world.com_pose(i)[0]
+            self.world_at[i] = self.world.com_pose_tuple(i)[0]
             self.psi[i] += angle
             self.armed[i] = False
 
     def pose(self, i: int):
         """(recorded centre of mass [m] (3,), recorded quaternion (x, y, z, w)) of rod i."""
-        p, q = self.world.com_pose(i)
-        c, s = math.cos(self.psi[i]), math.sin(self.psi[i])
-        d = p - self.world_at[i]
-        com = self.recorded_at[i] + np.array([c * d[0] + s * d[1], -s * d[0] + c * d[1], d[2]])
-        back = np.array([0.0, 0.0, -math.sin(0.5 * self.psi[i]), math.cos(0.5 * self.psi[i])])
-        return com, quat_mul(back, q)
+        (px, py, pz), q = self.world.com_pose_tuple(i)
+        psi = self.psi[i]
+        c, s = math.cos(psi), math.sin(psi)
+        (ax, ay, az), (bx, by, bz) = self.recorded_at[i], self.world_at[i]
+        dx, dy, dz = px - bx, py - by, pz - bz
+        com = np.array([ax + (c * dx + s * dy), ay + (-s * dx + c * dy), az + dz])
+        return com, quat_mul((0.0, 0.0, -math.sin(0.5 * psi), math.cos(0.5 * psi)), q)
 
 
 class SpeedDependentRestitution:
