@@ -183,6 +183,44 @@ class Simulation:
                 progress(nxt - start)
 
 
+    def record_poses(self, end_step: int, every: int):
+        """Positions (F, N, 2) [d] and angles (F, N) [rad] at every multiple of ``every`` steps
+        from now to ``end_step``: what a :class:`PoseRecorder` attached at ``every`` records in
+        ``run_to(end_step)``, bit for bit, the steps split at the same events, with one kernel
+        call per noise draw instead of one per record. Free rods with no operations only (their
+        records are many and their steps cheap)."""
+        if self.contacts or self.operations:
+            raise ValueError("record_poses is for free rods (contacts=False) with no operation attached")
+        s, noise_steps = self.state, self.noise_steps
+        first = -(-s.step // every) * every
+        frames = max(0, (end_step - first) // every + 1)
+        positions, angles = np.empty((frames, s.n, 2)), np.empty((frames, s.n))
+        done = 0
+        if frames and s.step == first:
+            positions[0], angles[0] = s.pos, s.theta
+            done = 1
+        chunks = 1 if s.n < SERIAL_BELOW else numba.get_num_threads()
+        while True:
+            if s.step % noise_steps == 0 and s.noise_step != s.step:
+                s.draw_noise(self.jump_probability, self.jump_kick)
+            self._operated_at = s.step
+            if s.step >= end_step:
+                return positions, angles
+            stop = min(end_step, (s.step // noise_steps + 1) * noise_steps)
+            lengths, record, step = [], [], s.step
+            while step < stop:
+                nxt = min(stop, (step // every + 1) * every, step + MAX_CHUNK)
+                lengths.append(nxt - step)
+                record.append(nxt % every == 0)
+                step = nxt
+            self._list = engine.advance_recording(s.pos, s.vel, s.theta, s.omega, s.noise, self.coef,
+                                                  np.array(lengths, np.int64), np.array(record), False,
+                                                  self._list, chunks, positions, angles, done)
+            done += sum(record)
+            s.step = step
+            self._check()
+
+
 class PoseRecorder:
     """Operation keeping a copy of the positions (N, 2) and angles (N,) at each of its steps,
     in ``positions`` and ``angles`` (lists)."""

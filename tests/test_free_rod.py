@@ -57,3 +57,33 @@ def test_theory_limits():
     mean, _ = axial_displacement_moments(MODEL, np.array([1e-3, 200.0]))
     assert mean[0] == pytest.approx(0.25 * (1e-6 / 2 - 5.0 * 1e-9 / 6), rel=1e-6)
     assert mean[1] == pytest.approx(0.05 * 200.0 - 0.25 / 25.0, rel=1e-9)
+
+
+@pytest.mark.parametrize("noise_time, every, end", [(0.07, 13, 2003), (0.004, 10, 500), (0.05, 4, 999)])
+def test_record_poses_is_a_pose_recorder_run_bit_for_bit(noise_time, every, end):
+    """Simulation.record_poses (one kernel call per noise draw) gives the poses, the state and
+    the random stream of a PoseRecorder attached at ``every`` and run_to, whether the noise is
+    drawn within, between or at the records, with heading jumps."""
+    from reduced2d.simulation import PoseRecorder, Simulation
+    from reduced2d.state import State
+
+    def sim():
+        rng = np.random.default_rng(5)
+        n = 6
+        state = State(step=3 * every, pos=rng.normal(size=(n, 2)), vel=np.zeros((n, 2)),
+                      theta=rng.uniform(-np.pi, np.pi, n), omega=np.zeros(n), noise=np.zeros((n, 3)),
+                      noise_step=-1, rng=rng)
+        return Simulation(ModelParams(n_rods=n, noise_time=noise_time, heading_jump_rate=2.0),
+                          RunParams(dt=1e-3), state, contacts=False)
+
+    a, b = sim(), sim()
+    rec = a.attach(every, PoseRecorder())
+    a.run_to(end)
+    pos, theta = b.record_poses(end, every)
+    assert np.array_equal(pos, np.array(rec.positions)) and np.array_equal(theta, np.array(rec.angles))
+    for x, y in ((a.state.pos, b.state.pos), (a.state.vel, b.state.vel), (a.state.omega, b.state.omega),
+                 (a.state.noise, b.state.noise)):
+        assert np.array_equal(x, y)
+    assert a.state.step == b.state.step == end and a.state.rng.random() == b.state.rng.random()
+    with pytest.raises(ValueError, match="free rods"):
+        Simulation(ModelParams(n_rods=2), RunParams(), a.state).record_poses(end + every, every)

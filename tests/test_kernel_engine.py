@@ -52,6 +52,31 @@ def test_engine_equals_reference_bit_for_bit(dense, chunks, wall_mu):
     assert not np.array_equal(nlist[0], np.arange(state.n)), "the slots must have been sorted"
 
 
+@pytest.mark.parametrize("chunks", [1, 3])
+def test_segments_of_one_call_equal_one_call_each_and_record_their_ends(dense, chunks):
+    """advance_recording over segments of 7, 0, 40 and 153 steps (recording after the 1st, 3rd
+    and 4th) ends in the state and list of four advance calls, and records the poses between."""
+    model, run, state = dense
+    coef = coefficients(model, run)
+    lengths, record = np.array([7, 0, 40, 153]), np.array([True, False, True, True])
+    calls, one = _copy(state), _copy(state)
+    nlist, want = engine.empty_list(), []
+    for steps, keep in zip(lengths, record):
+        nlist = engine.advance(*calls, coef, int(steps), True, nlist, chunks)
+        if keep:
+            want.append((calls[0].copy(), calls[2].copy()))
+    out_pos, out_theta = np.full((4, state.n, 2), np.nan), np.full((4, state.n), np.nan)
+    got = engine.advance_recording(*one, coef, lengths, record, True, engine.empty_list(), chunks,
+                                   out_pos, out_theta, 1)
+    for a, b in zip(calls, one):
+        assert np.array_equal(a, b)
+    for a, b in zip(nlist, got):
+        assert np.array_equal(a, b)
+    assert np.isnan(out_pos[0]).all() and np.isnan(out_theta[0]).all()      # from ``first`` on
+    for k, (p, t) in enumerate(want):
+        assert np.array_equal(out_pos[k + 1], p) and np.array_equal(out_theta[k + 1], t)
+
+
 def test_free_rods_equal_reference(dense):
     model, run, state = dense
     coef = coefficients(model, run)

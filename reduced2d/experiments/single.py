@@ -10,7 +10,7 @@ from functools import lru_cache
 import numpy as np
 
 from ..params import ModelParams, RunParams
-from ..simulation import PoseRecorder, Simulation
+from ..simulation import Simulation
 from ..state import State
 
 
@@ -31,11 +31,9 @@ def free_rod_tracks(model: ModelParams, run: RunParams, n_rods: int, sample_inte
                   noise=np.zeros((n, 3)), noise_step=-1, rng=rng)
     sim = Simulation(model, run, state, contacts=False)
     every = run.steps("sample_interval", sample_interval)
-    record = sim.attach(every, PoseRecorder())
-    positions, angles = record.positions, record.angles
-    sim.run_to(every * int(n_samples))
+    positions, angles = sim.record_poses(every * int(n_samples), every)
     times = np.arange(int(n_samples) + 1) * every * run.dt
-    return times, np.array(positions), np.array(angles)
+    return times, positions, angles
 
 
 def axial_displacement_moments(model: ModelParams, times):

@@ -336,7 +336,6 @@ def _rebuild(body, slot_of, cutoff):
     return perm, src, inc_start, first, second, to_a, to_b
 
 
-@jit_serial
 def advance(pos, vel, theta, omega, noise, coef, n_steps, contacts, nlist, n_chunks):
     """Advance the state in place by ``n_steps`` steps with the noise held fixed; the same
     results, bit for bit, as :func:`.integrate.advance`.
@@ -347,11 +346,27 @@ def advance(pos, vel, theta, omega, noise, coef, n_steps, contacts, nlist, n_chu
     split into ``n_chunks`` pieces (pass the number of threads); the results do not depend on
     it. Returns the list.
     """
+    return advance_recording(pos, vel, theta, omega, noise, coef, np.array([n_steps], np.int64), _NO_RECORD,
+                             contacts, nlist, n_chunks, _NO_POSITIONS, _NO_ANGLES, 0)
+
+
+#: The arguments of :func:`advance_recording` that record nothing (never written).
+_NO_RECORD = np.zeros(1, np.bool_)
+_NO_POSITIONS, _NO_ANGLES = np.empty((0, 0, 2)), np.empty((0, 0))
+
+
+@jit_serial
+def advance_recording(pos, vel, theta, omega, noise, coef, lengths, record, contacts, nlist, n_chunks,
+                      out_pos, out_theta, first):
+    """:func:`advance` by each of ``lengths`` (K,) steps in turn, the noise held, copying the
+    positions and angles after every segment k with ``record[k]`` into ``out_pos[f]`` and
+    ``out_theta[f]`` (f = ``first``, ``first + 1``, ...): the results of one :func:`advance`
+    call per segment, bit for bit, without the cost of a call each. Returns the list."""
     n = pos.shape[0]
     h = coef[C_HALF_CORE]
     skin = coef[C_SKIN]
     cutoff = 2.0 * h + 1.0 + skin
-    perm, slot_of, inc_start, first, second, to_a, to_b, ref = nlist
+    perm, slot_of, inc_start, first_slot, second, to_a, to_b, ref = nlist
     body = np.empty((n, BODY_WIDTH))
     noise_s = np.empty((n, 3))
     fresh = perm.shape[0] != n or not contacts
@@ -360,7 +375,7 @@ def advance(pos, vel, theta, omega, noise, coef, n_steps, contacts, nlist, n_chu
         slot_of = np.arange(n)
     _load(pos, vel, theta, omega, noise, perm, body, noise_s)
     if contacts and fresh:
-        perm, src, inc_start, first, second, to_a, to_b = _rebuild(body, slot_of, cutoff)
+        perm, src, inc_start, first_slot, second, to_a, to_b = _rebuild(body, slot_of, cutoff)
         noise_s = noise_s[src].copy()
         ref = np.empty((n, 3))
         _reference(body, ref)
@@ -372,24 +387,34 @@ def advance(pos, vel, theta, omega, noise, coef, n_steps, contacts, nlist, n_chu
     pair_bounds, rod_bounds = work_split(inc_start, n_chunks)
     inc = np.empty((inc_start[n], 3))
     moved = np.zeros(n_chunks)
-    for _ in range(n_steps):
-        # one chunk: its passes called directly, not through a parallel region (whose entry
-        # costs about 2 us a step, as much as the step of 200 free rods); with the bounds the
-        # parallel passes give them (not constants), so that each chunk function is compiled once
-        if contacts and n_chunks == 1:
-            _pair_pass_chunk(body, first, second, to_a, to_b, pair_bounds[0], pair_bounds[1], coef, inc)
-        elif contacts:
-            pair_forces(body, first, second, to_a, to_b, pair_bounds, coef, inc)
-        if n_chunks == 1:
-            moved[0] = _rod_chunk(body, noise_s, ref, coef, inc_start, inc, contacts, rod_bounds[0], rod_bounds[1])
-        else:
-            rod_pass(body, noise_s, ref, coef, inc_start, inc, contacts, rod_bounds, moved)
-        if contacts and moved.max() > 0.5 * skin:
-            perm, src, inc_start, first, second, to_a, to_b = _rebuild(body, slot_of, cutoff)
-            noise_s = noise_s[src].copy()
-            _reference(body, ref)
-            pair_bounds, rod_bounds = work_split(inc_start, n_chunks)
-            if inc.shape[0] < inc_start[n]:
-                inc = np.empty((inc_start[n] + inc_start[n] // 8, 3))
+    f = first
+    for segment in range(lengths.shape[0]):
+        for _ in range(lengths[segment]):
+            # one chunk: its passes called directly, not through a parallel region (whose entry
+            # costs about 2 us a step, as much as the step of 200 free rods); with the bounds the
+            # parallel passes give them (not constants), so that each chunk function is compiled once
+            if contacts and n_chunks == 1:
+                _pair_pass_chunk(body, first_slot, second, to_a, to_b, pair_bounds[0], pair_bounds[1], coef, inc)
+            elif contacts:
+                pair_forces(body, first_slot, second, to_a, to_b, pair_bounds, coef, inc)
+            if n_chunks == 1:
+                moved[0] = _rod_chunk(body, noise_s, ref, coef, inc_start, inc, contacts, rod_bounds[0],
+                                      rod_bounds[1])
+            else:
+                rod_pass(body, noise_s, ref, coef, inc_start, inc, contacts, rod_bounds, moved)
+            if contacts and moved.max() > 0.5 * skin:
+                perm, src, inc_start, first_slot, second, to_a, to_b = _rebuild(body, slot_of, cutoff)
+                noise_s = noise_s[src].copy()
+                _reference(body, ref)
+                pair_bounds, rod_bounds = work_split(inc_start, n_chunks)
+                if inc.shape[0] < inc_start[n]:
+                    inc = np.empty((inc_start[n] + inc_start[n] // 8, 3))
+        if record[segment]:
+            _store(body, perm, pos, vel, theta, omega)
+            for i in range(n):
+                out_pos[f, i, 0] = pos[i, 0]
+                out_pos[f, i, 1] = pos[i, 1]
+                out_theta[f, i] = theta[i]
+            f += 1
     _store(body, perm, pos, vel, theta, omega)
-    return SlotList(perm, slot_of, inc_start, first, second, to_a, to_b, ref)
+    return SlotList(perm, slot_of, inc_start, first_slot, second, to_a, to_b, ref)
