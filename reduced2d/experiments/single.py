@@ -104,7 +104,17 @@ def stationary_phase_variances(variance, rate, noise_time, taus, n_nodes=16):
     taus = np.atleast_1d(np.asarray(taus, dtype=float))
     if np.any(taus <= 0):
         raise ValueError("taus must all be > 0")
-    c, wts = _phase_nodes(tuple(taus.tolist()), tx, n_nodes)
+    key = tuple(taus.tolist())
+    return _phase_nodes(key, tx, n_nodes)[1].copy(), variance * _unit_phase_variances(a, tx, key, n_nodes)
+
+
+@lru_cache(maxsize=4096)
+def _unit_phase_variances(a, tx, taus, n_nodes):
+    """The variances (T, P) of :func:`stationary_phase_variances` per unit variance, for the rate
+    ``a``, noise time ``tx`` and ``taus`` (a tuple), read-only: computed once per arguments (a
+    fit and its bootstrap ask for about five times fewer than they call for)."""
+    c, _ = _phase_nodes(taus, tx, n_nodes)
+    taus = np.array(taus)
     tau = taus[:, None, None]
     em = -np.expm1(-a * tau)                          # 1 - exp(-a tau)
     a2 = a ** 2
@@ -127,7 +137,9 @@ def stationary_phase_variances(variance, rate, noise_time, taus, n_nodes=16):
     # blocks ending at e0 - j tx (j >= 0), entirely before 0: geometric series
     before = (em[:, :, 0] / a2) ** 2 * (-np.expm1(-a * tx)) ** 2 * np.exp(-2 * a * c) \
         / (-np.expm1(-2 * a * tx))
-    return wts.copy(), variance * (inside + before)
+    unit = inside + before
+    unit.flags.writeable = False
+    return unit
 
 
 def stationary_axial_moments(model: ModelParams, taus, n_nodes=16):
