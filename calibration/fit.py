@@ -237,6 +237,13 @@ def fit_sideways(taus, var_side, se, noise_time, turning_variance=0.0):
         SIDEWAYS_RATE_BOUNDS)
 
 
+def _sinc(x: float):
+    """np.sinc of a number by the same operations (sin(pi x) / (pi x), x = 0 taken as 1e-20)
+    without its array handling, which the integrals below call tens of thousands of times."""
+    y = np.pi * (x if x != 0 else 1.0e-20)
+    return np.sin(y) / y
+
+
 def turning_variance(params: dict) -> float:
     """Sideways force variance ((m g)^2, for noise drawn every noise_time) that the turning
     of the axis makes on a rod moving along it.  In the frame of the axis the sideways
@@ -247,7 +254,7 @@ def turning_variance(params: dict) -> float:
     velocity by v_par sin u, <sin^2 u> = 1/2)."""
     p = row_params(params)
     tx = p.noise_time
-    block = lambda w: tx * np.sinc(w * tx / (2 * np.pi)) ** 2       # piecewise-constant noise
+    block = lambda w: tx * _sinc(w * tx / (2 * np.pi)) ** 2         # piecewise-constant noise
     s_v = lambda w: p.drive_variance * block(w) / (p.friction ** 2 + w ** 2)
     k = p.friction_rotational / p.inertia
     s_w = lambda w: p.torque_variance / p.inertia ** 2 * block(w) / (k ** 2 + w ** 2)
