@@ -6,6 +6,7 @@ in m g. For the paper's rods d = 4.76 mm and t0 = 22.0 ms, so a speed of 1 d/t0 
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from dataclasses import dataclass
 
@@ -74,27 +75,34 @@ def parameter(default, unit: str, *, lo=None, hi=None, lo_open=True, hi_open=Fal
     return dataclasses.field(default=default, metadata=meta)
 
 
+@functools.cache
+def _checks(cls):
+    """(fixed, later): the (name, metadata) of the parameters of ``cls`` checked against fixed
+    bounds, and of those with a None default (``default_from``) or a bound that depends on
+    other parameters, in the order declared (found once per class: a fit builds thousands)."""
+    fixed, later = [], []
+    for f in dataclasses.fields(cls):
+        m = f.metadata
+        (later if m.get("default_from") is not None or callable(m.get("lo")) else fixed).append((f.name, m))
+    return fixed, later
+
+
 def _validate(params) -> None:
     """Check every declared parameter of ``params`` (a frozen dataclass) against its range:
     the fixed bounds first, then the None defaults filled in (``default_from``) and the
     bounds that depend on other parameters; whole numbers are stored as int."""
-    later = []
-    for f in dataclasses.fields(params):
-        m = f.metadata
-        value = getattr(params, f.name)
-        if m.get("default_from") is not None or callable(m.get("lo")):
-            later.append(f)
-            continue
-        _check(f.name, value, lo=m["lo"], hi=m["hi"], lo_open=m["lo_open"], hi_open=m["hi_open"],
+    fixed, later = _checks(type(params))
+    for name, m in fixed:
+        value = getattr(params, name)
+        _check(name, value, lo=m["lo"], hi=m["hi"], lo_open=m["lo_open"], hi_open=m["hi_open"],
                integer=m["integer"])
         if m["integer"]:
-            object.__setattr__(params, f.name, int(value))
-    for f in later:
-        m = f.metadata
-        if getattr(params, f.name) is None and m["default_from"] is not None:
-            object.__setattr__(params, f.name, float(m["default_from"](params)))
+            object.__setattr__(params, name, int(value))
+    for name, m in later:
+        if getattr(params, name) is None and m["default_from"] is not None:
+            object.__setattr__(params, name, float(m["default_from"](params)))
         lo = m["lo"](params) if callable(m["lo"]) else m["lo"]
-        _check(f.name, getattr(params, f.name), lo=lo, hi=m["hi"], lo_open=m["lo_open"],
+        _check(name, getattr(params, name), lo=lo, hi=m["hi"], lo_open=m["lo_open"],
                hi_open=m["hi_open"], integer=m["integer"])
 
 
