@@ -20,10 +20,11 @@ def naive_correlation(positions, velocities, edges):
     return dot / mag, count
 
 
-def test_matches_a_brute_force_double_loop():
+@pytest.mark.parametrize("edges", [[0.5, 1.0, 2.0, 4.0, 7.0], np.arange(0.0, 9.0)])   # any bins; bins of 1 d from 0
+def test_matches_a_brute_force_double_loop(edges):
     rng = np.random.default_rng(0)
     pos, vel = rng.uniform(-8, 8, (3, 70, 2)), rng.normal(size=(3, 70, 2)) + [0.5, 0.0]
-    edges = np.array([0.5, 1.0, 2.0, 4.0, 7.0])
+    edges = np.asarray(edges)
     corr = VelocityCorrelation(edges).compute(pos, vel)
     c, count = naive_correlation(pos, vel, edges)
     np.testing.assert_array_equal(corr.pairs, count)

@@ -23,13 +23,16 @@ def pair_sums(positions, velocities, edges):
     """Per-bin sums over pairs i < j within a frame: (sum v_i . v_j, sum |v_i| |v_j|, pair count),
     each of shape (len(edges) - 1,); positions, velocities (frames, N, 2), edges (d)."""
     n_bins = len(edges) - 1
+    unit = np.array_equal(edges, np.arange(n_bins + 1))     # bins [k, k + 1): the bin is floor(r)
     dot, mag, count = np.zeros(n_bins), np.zeros(n_bins), np.zeros(n_bins, dtype=np.int64)
     for p, v in zip(positions, velocities):
         pairs = cKDTree(p).query_pairs(edges[-1], output_type="ndarray")
         i, j = pairs[:, 0], pairs[:, 1]
-        k = np.searchsorted(edges, np.hypot(*(p[i] - p[j]).T), side="right") - 1
+        x, y = p[:, 0], p[:, 1]
+        r = np.hypot(x[i] - x[j], y[i] - y[j])
+        k = np.floor(r) if unit else np.searchsorted(edges, r, side="right") - 1
         ok = (k >= 0) & (k < n_bins)
-        i, j, k = i[ok], j[ok], k[ok]
+        i, j, k = i[ok], j[ok], k[ok].astype(np.int64)
         speed = np.hypot(v[:, 0], v[:, 1])
         dot += np.bincount(k, weights=np.einsum("ij,ij->i", v[i], v[j]), minlength=n_bins)
         mag += np.bincount(k, weights=speed[i] * speed[j], minlength=n_bins)
