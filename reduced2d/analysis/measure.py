@@ -247,10 +247,11 @@ def measure(positions, theta, times, radius, aspect_ratio, from_time=None, tau=N
 
     def _shuffled(statistic, idx):
         rng = np.random.default_rng(0)
+        p, v, t = dpos[idx], dvel[idx], dth[idx]
         values = []
         for _ in range(SHUFFLES):
-            order = np.argsort(rng.random(dvel[idx].shape[:2]), axis=1)
-            values.append(statistic(dpos[idx], np.take_along_axis(dvel[idx], order[..., None], axis=1), dth[idx]))
+            order = np.argsort(rng.random(v.shape[:2]), axis=1)
+            values.append(statistic(p, np.take_along_axis(v, order[..., None], axis=1), t))
         return float(np.mean(values))
 
     def coherence(p, v, _):
