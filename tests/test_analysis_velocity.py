@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from reduced2d.analysis import BoxVelocityField, displacement_velocities
-from reduced2d.analysis.velocity import box_means
+from reduced2d.analysis.velocity import box_index, box_means
 
 
 def box_lattice(half_side=10.0, spacing=0.5):
@@ -54,6 +54,14 @@ def test_box_means_match_a_loop_over_boxes():
                     np.testing.assert_allclose(mean[f, i, j], vel[f, inside].mean(axis=0))
                 else:
                     assert np.all(np.isnan(mean[f, i, j]))
+    # the boxes found once serve other values (any number of columns) with the same bits
+    index = box_index(pos - center, box, n_boxes)
+    again, counts_again = box_means(pos, vel, box, n_boxes, center, index)
+    speed = box_means(pos, np.linalg.norm(vel, axis=-1, keepdims=True), box, n_boxes, center, index)[0]
+    assert np.array_equal(again, mean, equal_nan=True) and np.array_equal(counts_again, counts)
+    assert speed.shape == (3, n_boxes, n_boxes, 1)
+    assert np.array_equal(speed[..., 0], box_means(pos, np.linalg.norm(vel, axis=-1, keepdims=True).repeat(2, axis=-1),
+                                                   box, n_boxes, center)[0][..., 1], equal_nan=True)
 
 
 def test_solid_body_rotation_has_vorticity_two_omega():

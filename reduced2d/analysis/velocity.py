@@ -43,22 +43,31 @@ def displacement_velocities(positions, lag, frame_interval=1.0, theta=None):
     return Displacements(0.5 * (pos[:-lag] + pos[lag:]), (pos[lag:] - pos[:-lag]) / (lag * dt), mid_theta)
 
 
-def box_means(positions, values, box, n_boxes, center):
-    """Per-frame mean of ``values`` (frames, N, 2) over rods in each box -> (mean (frames, n, n, 2),
-    counts (frames, n, n)); boxes of side ``box`` tile [-n box/2, n box/2]^2 around ``center``."""
+def box_index(positions, box, n_boxes):
+    """Where the rods at ``positions`` (frames, N, 2), relative to the grid's centre, fall in
+    boxes of side ``box`` tiling [-n box/2, n box/2]^2: (mask (frames, N) of the rods inside,
+    their flat box indices (frame, i, j) in row-major order, frames, n)."""
     frames = len(positions)
-    cell = np.floor((positions - center) / box + n_boxes / 2.0).astype(np.int64)
+    cell = np.floor(positions / box + n_boxes / 2.0).astype(np.int64)
     inside = np.all((cell >= 0) & (cell < n_boxes), axis=2)
     f = np.broadcast_to(np.arange(frames)[:, None], inside.shape)[inside]
-    cell, values = cell[inside], values[inside]
-    flat = (f * n_boxes + cell[:, 0]) * n_boxes + cell[:, 1]
+    cell = cell[inside]
+    return inside, (f * n_boxes + cell[:, 0]) * n_boxes + cell[:, 1], frames, n_boxes
+
+
+def box_means(positions, values, box, n_boxes, center, index=None):
+    """Per-frame mean of ``values`` (frames, N, k) over rods in each box -> (mean (frames, n, n, k),
+    counts (frames, n, n)); boxes of side ``box`` tile [-n box/2, n box/2]^2 around ``center``.
+    ``index``: the :func:`box_index` of these positions and boxes, if already found."""
+    inside, flat, frames, _ = box_index(positions - center, box, n_boxes) if index is None else index
+    values = values[inside]
     size = frames * n_boxes * n_boxes
     counts = np.bincount(flat, minlength=size)
-    sums = [np.bincount(flat, weights=values[:, k], minlength=size) for k in range(2)]
+    sums = [np.bincount(flat, weights=values[:, k], minlength=size) for k in range(values.shape[-1])]
     with np.errstate(invalid="ignore", divide="ignore"):
         mean = np.stack(sums, axis=-1) / counts[:, None]
     shape = (frames, n_boxes, n_boxes)
-    return mean.reshape(shape + (2,)), counts.reshape(shape)
+    return mean.reshape(shape + (values.shape[-1],)), counts.reshape(shape)
 
 
 def vorticity(field, box):
@@ -98,14 +107,15 @@ class BoxVelocityField(Computable):
         vel = matching_vectors(velocities, pos.shape, "velocities")
         n_boxes = int(np.ceil(2.0 * positive(radius, "radius") / self.box))
         center = point(center, "center")
-        field, counts = box_means(pos, vel, self.box, n_boxes, center)
+        index = box_index(pos - center, self.box, n_boxes)
+        field, counts = box_means(pos, vel, self.box, n_boxes, center, index)
         sparse = counts < self.min_count
         field[sparse] = np.nan
         orientation = None
         if theta is not None:
             th = matching_angles(theta, pos.shape[:2])
             orientation = box_means(pos, np.stack([np.cos(th), np.sin(th)], axis=-1), self.box, n_boxes,
-                                    center)[0]
+                                    center, index)[0]
             orientation[sparse] = np.nan
         omega = vorticity(field, self.box)
         valid = np.isfinite(omega)
@@ -143,9 +153,9 @@ def box_coherence(positions, velocities, radius, box=2.0, within=COHERENCE_WITHI
     min_count = positive_int(min_count, "min_count")
     center = point(center, "center")
     n_boxes = int(np.ceil(2.0 * radius / box))
-    mean_v, counts = box_means(pos, vel, box, n_boxes, center)
-    mean_speed = box_means(pos, np.linalg.norm(vel, axis=-1, keepdims=True).repeat(2, axis=-1), box, n_boxes,
-                           center)[0][..., 0]
+    index = box_index(pos - center, box, n_boxes)
+    mean_v, counts = box_means(pos, vel, box, n_boxes, center, index)
+    mean_speed = box_means(pos, np.linalg.norm(vel, axis=-1, keepdims=True), box, n_boxes, center, index)[0][..., 0]
     centres = (np.arange(n_boxes) + 0.5 - n_boxes / 2.0) * box
     inside = np.hypot(*np.meshgrid(centres, centres, indexing="ij")) < within * radius
     use = (counts >= min_count) & inside[None] & (mean_speed > 0)
