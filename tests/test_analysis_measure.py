@@ -111,6 +111,9 @@ def test_box_coherence_is_one_for_a_common_flow_and_one_over_sqrt_n_for_independ
     opposite = np.where(np.arange(pos.shape[1])[None, :, None] % 2 == 0, 1.0, -1.0) * np.ones_like(pos)
     assert box_coherence(pos, opposite, 10.0, within=1.0) == pytest.approx(0.0, abs=1e-12)
     assert math.isnan(box_coherence(pos, v, 10.0, within=0.01))      # no box centre that close
+    # only the boxes centred within 0.2 R = 2 d count: the four at (+-1, +-1) d move together
+    near = np.all(np.abs(pos) < 2.0, axis=-1)[..., None]
+    assert box_coherence(pos, np.where(near, 1.0, v), 10.0, within=0.2) == pytest.approx(1.0)
 
 
 def test_velocity_blocks_hold_whole_displacements_in_disjoint_frames():
