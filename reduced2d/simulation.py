@@ -182,7 +182,6 @@ class Simulation:
             if progress is not None:
                 progress(nxt - start)
 
-
     def record_poses(self, end_step: int, every: int):
         """Positions (F, N, 2) [d] and angles (F, N) [rad] at every multiple of ``every`` steps
         from now to ``end_step``: what a :class:`PoseRecorder` attached at ``every`` records in
