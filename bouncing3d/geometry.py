@@ -29,8 +29,6 @@ def heading_quaternion(heading_rad) -> np.ndarray:
     or an array (...,) giving (..., 4)."""
     qy = np.array([0.0, np.sin(np.pi / 4), 0.0, np.cos(np.pi / 4)])
     half = np.asarray(heading_rad, float) / 2
-    if half.ndim == 0:
-        return quat_mul(np.array([0.0, 0.0, np.sin(half), np.cos(half)]), qy)
     zero = np.zeros_like(half)
     return quat_mul(np.stack([zero, zero, np.sin(half), np.cos(half)], axis=-1), qy)
 
