@@ -1,6 +1,7 @@
 """Real SIGKILLs (of the whole process group, workers included) at random moments of
 rods-bounce sweep, rods-calibrate run and rods-reproduce: what was written still reads, and the
 rerun ends with the results of a run left alone."""
+import contextlib
 import json
 import os
 import shutil
@@ -14,7 +15,7 @@ import pytest
 
 from bouncing3d import io
 
-from helpers import tiny_plan
+from helpers import command, tiny_plan
 
 
 def _start(args, cwd):
@@ -38,7 +39,10 @@ def _kill(proc, after_s=0.0):
 
 
 def _finish(args, cwd):
-    done = subprocess.run([sys.executable, "-m", *args], cwd=cwd, capture_output=True, text=True)
+    """Run the command ``args`` to its end in ``cwd``, in this process (the runs that are
+    killed are processes of their own; the run to the end is about what is on disk)."""
+    with contextlib.chdir(cwd):
+        done = command(*args)
     assert done.returncode == 0, done.stderr
     return done
 

@@ -13,6 +13,8 @@ from reduced2d.params import ParameterError
 from reduced2d import config
 from reduced2d.sweep import load_index, points, run_sweep
 
+from helpers import command
+
 SWEEP = {"model": {"n_rods": 30, "radius": 8.0}, "run": {"t_end": 6.0, "output_interval": 0.25},
          "sweep": {"drive_mean": [0.25, 0.5], "seed": [1, 2]}}
 
@@ -78,7 +80,7 @@ def test_killed_sweep_resumes_to_the_same_index(tmp_path):
     proc.wait()
     done_before = sorted(p.name for p in out.glob("point_*.json"))
     assert 1 <= len(done_before) < 4, "killed midway"
-    res = subprocess.run(cmd + ["--json"], capture_output=True, text=True)
+    res = command("reduced2d", *cmd[3:], "--json")      # the rerun, in this process
     assert res.returncode == 0, res.stderr
     assert len(json.loads(res.stdout)["points"]) == 4
     _same_index(load_index(ref), load_index(out))
