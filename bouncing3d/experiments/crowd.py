@@ -180,8 +180,7 @@ def initial_state(config: CrowdConfig) -> dict:
         quat.append(q)
     n = config.n_rods
     return {"step": 0, "com": np.array(com), "quat": np.array(quat), "v": np.zeros((n, 3)), "w": np.zeros((n, 3)),
-            "restitution": [rod.restitution] * n, "wait": [0] * n,
-            "roughness": None, "turns": crowd_rng(config.seed, 1).bit_generator.state}
+            "restitution": [rod.restitution] * n, "roughness": None, "turns": crowd_rng(config.seed, 1).bit_generator.state}
 
 
 def _frame(world, turns, n):
@@ -207,7 +206,6 @@ def run_segment(config: CrowdConfig, state: dict, steps: int):
         for i in range(n):
             world.set_velocity(i, state["v"][i], state["w"][i])
         restitution = SpeedDependentRestitution(world, rod)
-        restitution.wait = list(state["wait"])
         for i, e in enumerate(state["restitution"]):
             if e != rod.restitution:
                 world.set_restitution(i, e)
@@ -237,7 +235,7 @@ def run_segment(config: CrowdConfig, state: dict, steps: int):
                     frames[key].append(value)
         com, quat, v, w = _frame(world, turns, n)
         after = {"step": world.n_steps, "com": com, "quat": quat, "v": v, "w": w,
-                 "restitution": list(restitution.last), "wait": list(restitution.wait),
+                 "restitution": list(restitution.last),
                  "roughness": None if rough is None else {"rngs": [r.bit_generator.state for r in rough.rngs],
                                                           "slopes": [dict(s) for s in rough.slopes]},
                  "turns": rng.bit_generator.state}
