@@ -244,15 +244,17 @@ def _sinc(x: float):
     return np.sin(y) / y
 
 
-def turning_variance(params: dict) -> float:
+def turning_variance(params: dict, aspect_ratio: float = 2.0) -> float:
     """Sideways force variance ((m g)^2, for noise drawn every noise_time) that the turning
-    of the axis makes on a rod moving along it.  In the frame of the axis the sideways
-    velocity gets -omega v_par, white on the scale of the sideways relaxation: its spectral
-    density at 0 is (F / gamma)^2 S_omega(0) + int S_v S_omega dw / 2 pi (small turns of
-    the torque noise; S_v, S_omega the spectra of the axial velocity fluctuation and of the
-    turning rate), plus rate <v_par^2> / 2 from the jumps (a turn by u kicks the sideways
-    velocity by v_par sin u, <sin^2 u> = 1/2)."""
-    p = row_params(params)
+    of the axis makes on a rod of ``aspect_ratio`` moving along it (its moment of inertia I
+    turns friction_rotational and torque_variance into the heading's relaxation rate
+    gamma_r / I and angular noise V_t / I^2, which alone set it).  In the frame of the axis
+    the sideways velocity gets -omega v_par, white on the scale of the sideways relaxation:
+    its spectral density at 0 is (F / gamma)^2 S_omega(0) + int S_v S_omega dw / 2 pi (small
+    turns of the torque noise; S_v, S_omega the spectra of the axial velocity fluctuation and
+    of the turning rate), plus rate <v_par^2> / 2 from the jumps (a turn by u kicks the
+    sideways velocity by v_par sin u, <sin^2 u> = 1/2)."""
+    p = row_params(params, aspect_ratio)
     tx = p.noise_time
     block = lambda w: tx * _sinc(w * tx / (2 * np.pi)) ** 2         # piecewise-constant noise
     s_v = lambda w: p.drive_variance * block(w) / (p.friction ** 2 + w ** 2)
@@ -286,7 +288,7 @@ def fit_noise_terms(taus, stat, se, params, settings, rolling=None):
         side = short.copy()
         side[:2] = True
         vp, gp, side_chi2 = fit_sideways(taus[side], stat["var_side"][side], se["var_side"][side],
-                                         tx, turning_variance({**params, **heading}))
+                                         tx, turning_variance({**params, **heading}, settings.aspect_ratio))
         if rolling is None:
             rolling = 2 * rotational_diffusion({**params, **heading}) / gp <= SMALL_TURN_RAD2
     if not rolling:

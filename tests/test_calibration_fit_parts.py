@@ -137,16 +137,18 @@ def _heading_curves(vt, gr, aspect):
     return vt * model.unit_heading_variance(gr, 0.6, NOISE_TAUS, aspect)
 
 
-@pytest.mark.parametrize("aspect", [2.0, 4.0])
-def test_the_noise_terms_of_exact_model_curves_are_recovered(aspect):
+@pytest.mark.parametrize("aspect, vp", [(2.0, 0.004), (4.0, 0.004), (4.0, 2e-5)])
+def test_the_noise_terms_of_exact_model_curves_are_recovered(aspect, vp):
     """Heading and sideways curves made by the model (a rod that turns slowly: the sideways-path
     rule) give back their torque variance, rotational friction, perpendicular variance and
-    friction with chi2 ~ 0; the taus below turn_tau_min are left out of the heading fit."""
-    vt, gr, vp, gp = 2e-5, 0.05 * model.model_params(0, 0, 1, 0.6, aspect_ratio=aspect).inertia, 0.004, 0.3
+    friction with chi2 ~ 0; the taus below turn_tau_min are left out of the heading fit.  With
+    the smaller vp the turning variance is as large as vp: the rod's own moment of inertia in
+    it matters (that of A_r = 2 for the A_r = 4 rod would be 15 % off)."""
+    vt, gr, gp = 2e-5, 0.05 * model.model_params(0, 0, 1, 0.6, aspect_ratio=aspect).inertia, 0.3
     heading = {"torque_variance": vt, "friction_rotational": gr, "heading_jump_rate": 0.0}
     msd = _heading_curves(vt, gr, aspect)
     msd[0] *= 5.0                                    # below turn_tau_min: must not count
-    side = (vp + fit.turning_variance({**DRIVE, **heading})) * model.unit_perpendicular_variance(gp, 0.6, NOISE_TAUS)
+    side = (vp + fit.turning_variance({**DRIVE, **heading}, aspect)) * model.unit_perpendicular_variance(gp, 0.6, NOISE_TAUS)
     stat = {"msd_turn": msd, "var_side": side, "var_perp": np.full(NOISE_TAUS.size, np.nan)}
     se = {k: 0.01 * np.abs(v) for k, v in stat.items()}
     settings = fit.FitSettings(taus=tuple(NOISE_TAUS), turn_tau_min=0.5, perp_tau_max=NOISE_TAUS[-1],
@@ -239,3 +241,16 @@ def test_the_turning_variance_in_its_limits():
     assert quiet == pytest.approx(u ** 2 * 2e-4 / (0.3 * inertia) ** 2, rel=1e-9)
     jumps = fit.turning_variance({**base, "drive_variance": 0.03, "torque_variance": 0.0, "heading_jump_rate": 0.2})
     assert jumps == pytest.approx(0.2 * (u ** 2 + _stationary_velocity_variance(0.03, 1.5, 0.8)) / 2 / 0.8, rel=1e-6)
+
+
+def test_the_turning_variance_is_set_by_the_heading_rates_whatever_rod_gives_them():
+    """Rods of other aspect ratios (other moments of inertia I) with the same relaxation rate
+    gamma_r / I and angular noise V_t / I^2 of the heading give the same turning variance,
+    its small-turn cross term included (axial noise on)."""
+    values = []
+    for aspect in (1.5, 2.0, 4.0):
+        inertia = model.model_params(0, 0, 1, 0.8, aspect_ratio=aspect).inertia
+        row = {"drive_mean": 0.09, "drive_variance": 0.03, "friction": 1.5, "noise_time": 0.8,
+               "friction_rotational": 0.3 * inertia, "torque_variance": 2e-4 * inertia ** 2}
+        values.append(fit.turning_variance(row, aspect))
+    assert values == pytest.approx([values[1]] * 3, rel=1e-9)
