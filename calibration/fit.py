@@ -244,7 +244,7 @@ def _sinc(x: float):
     return np.sin(y) / y
 
 
-def turning_variance(params: dict, aspect_ratio: float = 2.0) -> float:
+def turning_variance(params: dict, aspect_ratio: float) -> float:
     """Sideways force variance ((m g)^2, for noise drawn every noise_time) that the turning
     of the axis makes on a rod of ``aspect_ratio`` moving along it (its moment of inertia I
     turns friction_rotational and torque_variance into the heading's relaxation rate

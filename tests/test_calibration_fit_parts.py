@@ -237,9 +237,9 @@ def test_the_turning_variance_in_its_limits():
     inertia = model.model_params(0, 0, 1, 0.8).inertia
     base = {"drive_mean": 0.09, "friction": 1.5, "noise_time": 0.8, "friction_rotational": 0.3 * inertia}
     u = 0.09 / 1.5
-    quiet = fit.turning_variance({**base, "drive_variance": 0.0, "torque_variance": 2e-4})
+    quiet = fit.turning_variance({**base, "drive_variance": 0.0, "torque_variance": 2e-4}, 2.0)
     assert quiet == pytest.approx(u ** 2 * 2e-4 / (0.3 * inertia) ** 2, rel=1e-9)
-    jumps = fit.turning_variance({**base, "drive_variance": 0.03, "torque_variance": 0.0, "heading_jump_rate": 0.2})
+    jumps = fit.turning_variance({**base, "drive_variance": 0.03, "torque_variance": 0.0, "heading_jump_rate": 0.2}, 2.0)
     assert jumps == pytest.approx(0.2 * (u ** 2 + _stationary_velocity_variance(0.03, 1.5, 0.8)) / 2 / 0.8, rel=1e-6)
 
 

@@ -317,7 +317,7 @@ def test_turning_axis_feeds_the_sideways_path_as_turning_variance_says(lag):
     params["friction_rotational"] = model.model_params(0, 0, TRUE["friction"], 0.6).friction_rotational
     # small turns within the sideways relaxation time
     assert 2 * fit.rotational_diffusion(params) / SIDE["friction_perpendicular"] < 0.3
-    theory = fit.turning_variance(params) * model.unit_perpendicular_variance(
+    theory = fit.turning_variance(params, 2.0) * model.unit_perpendicular_variance(
         SIDE["friction_perpendicular"], 0.6, [lag * tr.dt])[0]
     x = np.array([np.mean((s[lag:] - s[:-lag]) ** 2) for s in
                   (targets.sideways_path(p, h) for p, h in zip(tr.positions, tr.headings))])
