@@ -97,9 +97,10 @@ KILL_ARGS = ["--n", "100", "--radius", "12", "--F", "0.5", "--V", "0.3", "--t-en
 def test_many_sigkills_at_random_moments_leave_a_readable_file_and_resume_bit_identical(tmp_path):
     """Frames every 5 steps, a checkpoint every 50 frames; ten SIGKILLs at random moments
     (inside frame writes, checkpoint saves, start-up: between a quarter and the whole of the
-    uninterrupted run's wall time, so that a loaded machine still kills it mid-run); after
-    each the file reads as a prefix of the uninterrupted run, and the resumed run ends
-    identical to it."""
+    uninterrupted run's wall time, so that a loaded machine still kills it mid-run), and more
+    while fewer than five have landed after a frame (a machine busier than when the
+    uninterrupted run was timed starts the runs later), at most forty; after each the file
+    reads as a prefix of the uninterrupted run, and the resumed run ends identical to it."""
     ref, cut = tmp_path / "ref.h5", tmp_path / "cut.h5"
     started = time.perf_counter()
     done = _cli("run", *KILL_ARGS, "--out", str(ref))
@@ -108,8 +109,9 @@ def test_many_sigkills_at_random_moments_leave_a_readable_file_and_resume_bit_id
     whole = _arrays(ref)
     rng = np.random.default_rng(2026)
     ckpt = str(cut) + ".checkpoint"
-    kills_after_a_frame = 0
-    for _ in range(10):
+    attempts = kills_after_a_frame = 0
+    while attempts < 10 or (kills_after_a_frame < 5 and attempts < 40):
+        attempts += 1
         if os.path.exists(ckpt):
             cmd = ["resume", str(cut), "--no-progress"]
         else:
