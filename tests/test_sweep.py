@@ -70,8 +70,8 @@ def test_killed_sweep_resumes_to_the_same_index(tmp_path):
     conf.write_text("[model]\nn_rods = 30\nradius = 8.0\n[run]\nt_end = 6.0\noutput_interval = 0.25\n"
                     "[sweep]\ndrive_mean = [0.25, 0.5]\nseed = [1, 2]\n")
     out = tmp_path / "cut"
-    cmd = [sys.executable, "-m", "reduced2d", "sweep", str(conf), "--out", str(out), "--workers", "1",
-           "--no-progress"]
+    args = ["sweep", str(conf), "--out", str(out), "--workers", "1", "--no-progress"]
+    cmd = [sys.executable, "-m", "reduced2d", *args]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     deadline = time.time() + 300
     while time.time() < deadline and not (out / "point_0000.json").exists():
@@ -80,7 +80,7 @@ def test_killed_sweep_resumes_to_the_same_index(tmp_path):
     proc.wait()
     done_before = sorted(p.name for p in out.glob("point_*.json"))
     assert 1 <= len(done_before) < 4, "killed midway"
-    res = command("reduced2d", *cmd[3:], "--json")      # the rerun, in this process
+    res = command("reduced2d", *args, "--json")      # the rerun, in this process
     assert res.returncode == 0, res.stderr
     assert len(json.loads(res.stdout)["points"]) == 4
     _same_index(load_index(ref), load_index(out))
