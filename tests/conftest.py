@@ -1,7 +1,7 @@
 """Shared pytest options (``--runslow`` enables the long validation tests), the order of the
 tests (those marked 'heavy' first), the numba kernels compiled once in the background of a
 ``pytest -n`` run, and the one run of the tiny reproduction plan that the reproduction and
-kill tests share, as does the dask.distributed cluster of the tests of runs on a cluster."""
+kill tests share."""
 import os
 import subprocess
 import sys
@@ -60,15 +60,3 @@ def tiny_reproduction(tmp_path_factory):
     with ThreadPoolExecutor(1) as ex:      # one at a time: pybullet and numba in one process
         found = pipeline.reproduce(out, plan, ex, ex, progress=False)
     return out, plan, found
-
-
-@pytest.fixture(scope="session")
-def dask_client():
-    """A client of a local dask.distributed cluster of two single-threaded worker processes,
-    started once for the tests that compare a run on a cluster with the local one (each
-    in the xdist group "dask", so one worker starts it)."""
-    distributed = pytest.importorskip("distributed")
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  host="127.0.0.1", dashboard_address=None) as cluster, \
-            distributed.Client(cluster) as client:
-        yield client

@@ -10,14 +10,17 @@ GAMMAS, SEEDS = [2.0, 3.0], range(2)
 
 
 @pytest.mark.heavy
-@pytest.mark.xdist_group("dask")
-def test_dask_cluster_gives_the_local_sweep(tmp_path, dask_client):
+def test_dask_cluster_gives_the_local_sweep(tmp_path):
+    distributed = pytest.importorskip("distributed")
     base = RunConfig(gamma=2.0, duration_s=0.5)
     local, dask = str(tmp_path / "local.h5"), str(tmp_path / "dask.h5")
     with default_executor(2) as ex:
         run_sweep(local, base, GAMMAS, SEEDS, rods_per_world=1, executor=ex, progress=False)
-    n = run_sweep(dask, base, GAMMAS, SEEDS, rods_per_world=1, executor=dask_client.get_executor(),
-                  progress=False)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  host="127.0.0.1", dashboard_address=None) as cluster, \
+            distributed.Client(cluster) as client:
+        n = run_sweep(dask, base, GAMMAS, SEEDS, rods_per_world=1,
+                      executor=client.get_executor(), progress=False)
     assert n == 4
     (_, a), (_, b) = io.read(local), io.read(dask)
     assert sorted(a) == sorted(b) == GAMMAS

@@ -38,11 +38,14 @@ def _same_index(a, b):
 
 
 @pytest.mark.heavy
-@pytest.mark.xdist_group("dask")
-def test_dask_cluster_gives_the_local_index(tmp_path, dask_client):
+def test_dask_cluster_gives_the_local_index(tmp_path):
+    distributed = pytest.importorskip("distributed")
     local = run_sweep(SWEEP, tmp_path / "local", progress=False)
     assert len(local) == 4
-    run_sweep(SWEEP, tmp_path / "dask", executor=dask_client.get_executor(), progress=False)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  host="127.0.0.1", dashboard_address=None) as cluster, \
+            distributed.Client(cluster) as client:
+        run_sweep(SWEEP, tmp_path / "dask", executor=client.get_executor(), progress=False)
     a, b = load_index(tmp_path / "local"), load_index(tmp_path / "dask")
     _same_index(a, b)
     assert list(a["point"]) == [0, 1, 2, 3] and np.all(np.isfinite(a["Q"]))
